@@ -1,0 +1,42 @@
+# RZDG: `make demo` and `make test` set up whatever is missing first (see README).
+SHELL := /bin/bash
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip --disable-pip-version-check
+STAMP := $(VENV)/.rzdg-setup
+REQS := requirements/build.txt requirements/torch.txt requirements/mmcv.txt \
+        requirements/runtime.txt requirements/nodeps.txt setup.py
+# mmcv's C++ build: 2 jobs fit the 2-core / 24 GiB machines this project targets.
+MAX_JOBS ?= 2
+
+.PHONY: setup test demo clean-venv
+
+setup: $(STAMP)
+
+# Re-runs only when a requirements file or setup.py changes; each pip step is a no-op when satisfied.
+$(STAMP): $(REQS)
+	@echo "[setup] creating/updating $(VENV) (cold build of mmcv takes ~11 min on 2 cores)"
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PIP) install -q -r requirements/build.txt
+	$(PIP) install -q -r requirements/torch.txt
+	@if $(PY) -c "import mmcv, mmcv.ops, sys; sys.exit(mmcv.__version__ != '2.1.0')" 2>/dev/null; then \
+		echo "[setup] mmcv 2.1.0 with ops already installed"; \
+	else \
+		echo "[setup] building mmcv 2.1.0 with C++ ops from source"; \
+		MMCV_WITH_OPS=1 MAX_JOBS=$(MAX_JOBS) $(PIP) install --no-build-isolation -r requirements/mmcv.txt; \
+	fi
+	$(PIP) install -q -r requirements/runtime.txt
+	$(PIP) install -q --no-deps -r requirements/nodeps.txt
+	$(PIP) install -q --no-deps --no-build-isolation -e .
+	$(PY) -c "import rzdg; rzdg.check_stack()"
+	touch $(STAMP)
+
+test: setup
+	$(PY) -m pytest -q tests
+
+demo: setup
+	$(PY) tools/demo.py --out work_dirs/demo
+
+clean-venv:
+	rm -rf $(VENV)

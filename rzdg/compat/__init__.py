@@ -1,0 +1,26 @@
+"""Compatibility layer between the pinned OpenMMLab stack and torch 2.13 on CPU.
+
+Applied once by ``import rzdg``; never edits site-packages. Each patch is small, idempotent and
+documented in its module: checkpoint loading under torch's ``weights_only`` default, a CPU path for
+mmcv's DynamicScatter, and spconv's CUDA-only stream lookup in its backward pass.
+"""
+from .checkpoint import patch_checkpoint_loading
+from .dynamic_scatter import dynamic_scatter_cpu, patch_dynamic_scatter
+from .spconv_cpu import patch_spconv_cpu_backward
+
+_applied = False
+
+
+def apply_all():
+    """Apply every patch (safe to call repeatedly)."""
+    global _applied
+    if _applied:
+        return
+    patch_checkpoint_loading()
+    patch_dynamic_scatter()
+    patch_spconv_cpu_backward()
+    _applied = True
+
+
+__all__ = ['apply_all', 'dynamic_scatter_cpu', 'patch_checkpoint_loading',
+           'patch_dynamic_scatter', 'patch_spconv_cpu_backward']

@@ -1,0 +1,1 @@
+"""RZDG dataset readers (pure numpy) and OpenMMLab datasets."""

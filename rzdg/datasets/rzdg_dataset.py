@@ -1,0 +1,48 @@
+"""``RZDGDataset``: RZDG info files (tools/create_data.py) for mmdet3d detectors."""
+from __future__ import annotations
+
+import numpy as np
+from mmdet3d.datasets import KittiDataset
+from mmdet3d.datasets.det3d_dataset import Det3DDataset
+from mmdet3d.registry import DATASETS
+from mmdet3d.structures import CameraInstance3DBoxes
+
+from rzdg.datasets.infos import CAM_KEY
+from rzdg.datasets.readers import CLASSES
+
+
+@DATASETS.register_module()
+class RZDGDataset(KittiDataset):
+    """KITTI-layout roadwork-zone dataset with one camera (``CAM0``).
+
+    Serves LiDAR-only (PointPillars, ``box_type_3d='LiDAR'``), camera-only mono3d (SMOKE,
+    ``box_type_3d='Camera'``, ``load_type='fov_image_based'``) and fusion (MVXNet) pipelines.
+    """
+
+    METAINFO = {
+        'classes': CLASSES,
+        # the real objects are red/white; beacon orange-red, barrier deep red
+        'palette': [(255, 80, 0), (200, 0, 40)],
+    }
+
+    def __init__(self, *args, default_cam_key: str = CAM_KEY,
+                 pcd_limit_range=(0, -40, -3, 80, 40, 3), **kwargs):
+        super().__init__(*args, default_cam_key=default_cam_key,
+                         pcd_limit_range=list(pcd_limit_range), **kwargs)
+
+    def parse_ann_info(self, info: dict) -> dict:
+        """As KittiDataset, but with this dataset's camera instead of KITTI's ``CAM2``."""
+        ann_info = Det3DDataset.parse_ann_info(self, info)
+        if ann_info is None:
+            ann_info = {'gt_bboxes_3d': np.zeros((0, 7), dtype=np.float32),
+                        'gt_labels_3d': np.zeros(0, dtype=np.int64)}
+            if self.load_type in ('fov_image_based', 'mv_image_based'):
+                ann_info.update(gt_bboxes=np.zeros((0, 4), dtype=np.float32),
+                                gt_bboxes_labels=np.zeros(0, dtype=np.int64),
+                                centers_2d=np.zeros((0, 2), dtype=np.float32),
+                                depths=np.zeros(0, dtype=np.float32))
+        ann_info = self._remove_dontcare(ann_info)
+        lidar2cam = np.array(info['images'][self.default_cam_key]['lidar2cam'])
+        ann_info['gt_bboxes_3d'] = CameraInstance3DBoxes(ann_info['gt_bboxes_3d']).convert_to(
+            self.box_mode_3d, np.linalg.inv(lidar2cam))
+        return ann_info

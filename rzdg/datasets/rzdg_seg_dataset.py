@@ -1,0 +1,20 @@
+"""``RZDGSegDataset``: camera images and their class-index masks for mmseg segmenters."""
+from mmseg.datasets import BaseSegDataset
+from mmseg.registry import DATASETS
+
+
+@DATASETS.register_module()
+class RZDGSegDataset(BaseSegDataset):
+    """``training/image_0/<frame>.png`` with ``training/mask_0/<frame>.png``
+    (0 background, 1 road_beacon, 2 barrier, 255 ignore); ``ann_file`` is an
+    ``ImageSets/seg_<split>.txt`` list of frame ids."""
+
+    METAINFO = {
+        'classes': ('background', 'road_beacon', 'barrier'),
+        'palette': [(0, 0, 0), (255, 80, 0), (200, 0, 40)],
+    }
+
+    def __init__(self, img_suffix='.png', seg_map_suffix='.png', reduce_zero_label=False,
+                 **kwargs):
+        super().__init__(img_suffix=img_suffix, seg_map_suffix=seg_map_suffix,
+                         reduce_zero_label=reduce_zero_label, **kwargs)

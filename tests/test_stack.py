@@ -1,0 +1,27 @@
+"""The pinned OpenMMLab stack is installed, and ``import rzdg`` registers into the right scopes."""
+import rzdg
+
+
+def test_stack_versions_are_the_pins():
+    found = rzdg.check_stack(verbose=False)
+    assert found == rzdg.PINNED_VERSIONS
+
+
+def test_openmmlab_registration():
+    from mmdet3d.registry import DATASETS as DET3D_DATASETS
+    from mmseg.registry import DATASETS as SEG_DATASETS
+    assert rzdg.OPENMMLAB_REGISTERED
+    assert DET3D_DATASETS.get('RZDGDataset') is not None
+    assert SEG_DATASETS.get('RZDGSegDataset') is not None
+    # the 3D dataset is not in mmseg's scope, nor the seg dataset in mmdet3d's
+    assert 'RZDGDataset' not in SEG_DATASETS.module_dict
+    assert 'RZDGSegDataset' not in DET3D_DATASETS.module_dict
+
+
+def test_compat_layer_applied():
+    from mmcv.ops import scatter_points
+    from mmengine.runner.checkpoint import CheckpointLoader
+
+    from rzdg.compat.checkpoint import load_checkpoint_file
+    assert getattr(scatter_points.dynamic_scatter, '_rzdg_cpu_path', False)
+    assert CheckpointLoader._schemes[''] is load_checkpoint_file
