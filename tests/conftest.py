@@ -15,3 +15,18 @@ def _torch_threads():
         return
     torch.manual_seed(0)
     yield
+
+
+@pytest.fixture(scope='session')
+def sim_root(tmp_path_factory):
+    """Two small synthetic scenes (train / val) of two key frames each, with infos and GT database.
+
+    Read-only for tests: copy it before modifying anything.
+    """
+    from rzdg.sim import generate_dataset
+    from tools.create_data import create_infos
+    root = tmp_path_factory.mktemp('rzdg_sim_fixture')
+    generate_dataset(root, preset='small', scenes=2, frames=2, seed=0, progress=False,
+                     overwrite=True)
+    create_infos(root)
+    return root

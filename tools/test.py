@@ -17,6 +17,8 @@ import rzdg  # noqa: E402,F401
 from mmengine.config import Config, DictAction  # noqa: E402
 from mmengine.runner import Runner  # noqa: E402
 
+from tools.train import use_cpu_collectives  # noqa: E402
+
 
 def parse_args(argv=None):
     parser = argparse.ArgumentParser(description='Test (and evaluate) an RZDG model')
@@ -45,6 +47,7 @@ def build_config(args) -> Config:
     elif cfg.get('work_dir', None) is None:
         cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(args.config))[0])
     cfg.load_from = args.checkpoint
+    use_cpu_collectives(cfg)
     if args.show_dir:
         vis = cfg.default_hooks.get('visualization')
         if vis is None:

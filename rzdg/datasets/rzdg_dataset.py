@@ -5,7 +5,7 @@ import numpy as np
 from mmdet3d.datasets import KittiDataset
 from mmdet3d.datasets.det3d_dataset import Det3DDataset
 from mmdet3d.registry import DATASETS
-from mmdet3d.structures import CameraInstance3DBoxes
+from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 from rzdg.datasets.infos import CAM_KEY
 from rzdg.datasets.readers import CLASSES
@@ -31,7 +31,8 @@ class RZDGDataset(KittiDataset):
                          pcd_limit_range=list(pcd_limit_range), **kwargs)
 
     def parse_ann_info(self, info: dict) -> dict:
-        """As KittiDataset, but with this dataset's camera instead of KITTI's ``CAM2``."""
+        """As KittiDataset, but with this dataset's camera (not KITTI's ``CAM2``) and the exact
+        LiDAR boxes of the info file."""
         ann_info = Det3DDataset.parse_ann_info(self, info)
         if ann_info is None:
             ann_info = {'gt_bboxes_3d': np.zeros((0, 7), dtype=np.float32),
@@ -42,6 +43,12 @@ class RZDGDataset(KittiDataset):
                                 centers_2d=np.zeros((0, 2), dtype=np.float32),
                                 depths=np.zeros(0, dtype=np.float32))
         ann_info = self._remove_dontcare(ann_info)
+        if self.box_mode_3d == Box3DMode.LIDAR and 'bbox_3d_lidar' in ann_info:
+            # exact conversion (tools/create_data.py via rzdg.structures.frames); mmdet3d's
+            # camera->LiDAR yaw (-ry - pi/2) ignores any camera yaw relative to the LiDAR
+            ann_info['gt_bboxes_3d'] = LiDARInstance3DBoxes(
+                ann_info.pop('bbox_3d_lidar').astype(np.float32).reshape(-1, 7))
+            return ann_info
         lidar2cam = np.array(info['images'][self.default_cam_key]['lidar2cam'])
         ann_info['gt_bboxes_3d'] = CameraInstance3DBoxes(ann_info['gt_bboxes_3d']).convert_to(
             self.box_mode_3d, np.linalg.inv(lidar2cam))
