@@ -18,12 +18,11 @@ PINNED_VERSIONS = {
 
 # Modules whose import registers something; each registers itself at import time.
 _REGISTERING_MODULES = (
-    'rzdg.datasets.rzdg_dataset',
-    'rzdg.datasets.rzdg_seg_dataset',
-    'rzdg.datasets.transforms',
-    'rzdg.evaluation',
-    'rzdg.engine',
-    'rzdg.models',
+    'rzdg.datasets.rzdg_dataset',       # RZDGDataset (mmdet3d)
+    'rzdg.datasets.rzdg_seg_dataset',   # RZDGSegDataset (mmseg)
+    'rzdg.evaluation',                  # RZDGKittiMetric (mmdet3d)
+    'rzdg.evaluation.geo_metric',       # RZDGGeoMetric (mmdet3d)
+    'rzdg.tracking',                    # tracker (mmengine)
 )
 
 
@@ -33,8 +32,7 @@ def _register_openmmlab():
     from rzdg import compat
     compat.apply_all()
     for name in _REGISTERING_MODULES:
-        if importlib.util.find_spec(name) is not None:
-            importlib.import_module(name)
+        importlib.import_module(name)
     return True
 
 

@@ -1,0 +1,9 @@
+# Runtime shared by the RZDG detectors: mmdet3d's defaults plus the rzdg registrations.
+_base_ = ['mmdet3d::_base_/default_runtime.py']
+
+custom_imports = dict(imports=['rzdg'], allow_failed_imports=False)
+default_hooks = dict(
+    logger=dict(type='LoggerHook', interval=10),
+    checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3))
+# nccl on GPUs; tools/train.py switches to gloo where CUDA is unavailable
+env_cfg = dict(dist_cfg=dict(backend='nccl'))

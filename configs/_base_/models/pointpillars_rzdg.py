@@ -1,0 +1,30 @@
+# PointPillars for road beacons and barriers: mmdet3d's KITTI PointPillars with a finer pillar
+# grid and two classes. Anchor sizes and heights: tools/dataset_stats.py on RZDG-Sim (see README).
+_base_ = ['mmdet3d::_base_/models/pointpillars_hv_secfpn_kitti.py']
+
+# 0.12 m pillars (KITTI: 0.16 m): a 0.25 m beacon still covers two pillars across.
+voxel_size = [0.12, 0.12, 4]
+# the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_lidar.py)
+pillar_range = [0, -39.36, -3, 69.12, 39.36, 1]
+# [l, w, h] mean per class (dataset statistics) and the bottom height of the boxes in LiDAR z
+beacon_size, barrier_size = [0.3, 0.25, 1.0], [1.6, 0.35, 1.0]
+ground_z = -1.9
+
+model = dict(
+    data_preprocessor=dict(voxel_layer=dict(
+        point_cloud_range=pillar_range, voxel_size=voxel_size, max_voxels=(20000, 40000))),
+    voxel_encoder=dict(voxel_size=voxel_size, point_cloud_range=pillar_range),
+    middle_encoder=dict(output_shape=[656, 576]),   # (y, x) = 78.72 / 0.12, 69.12 / 0.12
+    bbox_head=dict(
+        num_classes=2,
+        anchor_generator=dict(
+            ranges=[[0, -39.36, ground_z, 69.12, 39.36, ground_z]] * 2,
+            sizes=[beacon_size, barrier_size])),
+    train_cfg=dict(assigner=[
+        # beacons are pedestrian-sized in BEV: KITTI's pedestrian thresholds
+        dict(type='Max3DIoUAssigner', iou_calculator=dict(type='mmdet3d.BboxOverlapsNearest3D'),
+             pos_iou_thr=0.5, neg_iou_thr=0.35, min_pos_iou=0.35, ignore_iof_thr=-1),
+        dict(type='Max3DIoUAssigner', iou_calculator=dict(type='mmdet3d.BboxOverlapsNearest3D'),
+             pos_iou_thr=0.5, neg_iou_thr=0.35, min_pos_iou=0.35, ignore_iof_thr=-1),
+    ]),
+    test_cfg=dict(score_thr=0.1, nms_thr=0.01, max_num=100))

@@ -1,0 +1,110 @@
+"""``RZDGGeoMetric``: geo-localization precision / recall / F1 of a 3D detector's predictions.
+
+Placed next to ``RZDGKittiMetric`` in a config's evaluator list, one ``tools/test.py`` run logs
+both tables: the predictions of the split are written as KITTI result files and fed through the
+tracker, tracklet fusion and local->global transform of :mod:`rzdg.geo` against the surveyed
+positions. A split without geo ground truth is skipped with a log line.
+"""
+from __future__ import annotations
+
+import tempfile
+from pathlib import Path
+from typing import Optional, Sequence
+
+import mmengine
+import numpy as np
+from mmdet3d.registry import METRICS
+from mmengine.evaluator import BaseMetric
+from mmengine.logging import MMLogger
+
+from rzdg.datasets.readers import CLASSES, LabelObject, RZDGRoot, format_label
+from rzdg.structures.frames import lidar_boxes_to_cam
+from rzdg.utils.io import atomic_write_text
+
+GEO_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'median_error_m')
+
+
+@METRICS.register_module()
+class RZDGGeoMetric(BaseMetric):
+    """Geo P/R/F1 at ``threshold_m`` for the split of ``ann_file`` (its metainfo ``split``).
+
+    ``fusion`` / ``transform`` / ``frame`` / ``tracker_cfg`` as in ``tools/geoloc.py``
+    (None: its defaults); ``pred_dir`` keeps the written prediction files (else a temp dir).
+    """
+
+    default_prefix = 'geo'
+
+    def __init__(self, data_root: str, ann_file: str, fusion: Optional[str] = None,
+                 transform: Optional[str] = None, frame: Optional[str] = None,
+                 tracker_cfg=None, threshold_m: float = 1.0, all_gt: bool = False,
+                 score_thr: float = 0.0, pred_dir: Optional[str] = None,
+                 classes: Sequence[str] = CLASSES, collect_device: str = 'cpu',
+                 prefix: Optional[str] = None):
+        super().__init__(collect_device=collect_device, prefix=prefix)
+        self.data_root, self.ann_file = data_root, ann_file
+        self.geo_options = {k: v for k, v in dict(fusion=fusion, transform=transform,
+                                                  frame=frame, tracker_cfg=tracker_cfg).items()
+                            if v is not None}
+        self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
+        self.pred_dir, self.classes = pred_dir, tuple(classes)
+
+    def process(self, data_batch, data_samples: Sequence[dict]) -> None:
+        """Keep each frame's boxes (LiDAR ``x y z l w h yaw`` or camera ``x y z l h w ry``)."""
+        for sample in data_samples:
+            pred = sample['pred_instances_3d']
+            boxes = pred['bboxes_3d']
+            self.results.append(dict(
+                sample_idx=sample['sample_idx'],
+                box_type=type(boxes).__name__,
+                boxes=boxes.tensor[:, :7].detach().cpu().numpy().astype(np.float64),
+                scores=pred['scores_3d'].detach().cpu().numpy(),
+                labels=pred['labels_3d'].detach().cpu().numpy()))
+
+    def compute_metrics(self, results: list) -> dict:
+        from rzdg.geo.pipeline import run_geoloc
+        logger = MMLogger.get_current_instance()
+        infos = mmengine.load(self.ann_file)
+        split = infos['metainfo'].get('split')
+        # mmengine's sample_idx is the position in the (unfiltered) test data list
+        frames = [info['frame_id'] for info in infos['data_list']]
+        root = RZDGRoot(self.data_root)
+        scenes = {root.scene_of(frames[r['sample_idx']]) for r in results}
+        if not any(s is not None and root.geo_gt(s) is not None for s in scenes):
+            logger.info(f'geo-evaluation skipped: split {split!r} of {self.data_root} has no '
+                        'sequences with geo ground truth (geo_gt/<scene>.txt)')
+            return {}
+        with tempfile.TemporaryDirectory(prefix='rzdg_geo_') as tmp:
+            pred_dir = Path(self.pred_dir or tmp)
+            for r in results:
+                frame_id = frames[r['sample_idx']]
+                text = self._kitti_lines(r, root.calib(frame_id))
+                atomic_write_text(pred_dir / f'{frame_id}.txt', text)
+            geo = run_geoloc(self.data_root, split=split, pred_dir=pred_dir,
+                             threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
+                             **self.geo_options)
+        logger.info('geo-localization @%.2f m: P %.3f  R %.3f  F1 %.3f  (TP %d, FP %d, FN %d)'
+                    % (self.threshold_m, geo['precision'], geo['recall'], geo['f1'],
+                       geo['tp'], geo['fp'], geo['fn']))
+        metrics = {k: geo[k] for k in GEO_KEYS if k in geo and geo[k] is not None}
+        for cls, per in geo.get('per_class', {}).items():
+            metrics.update({f'{cls}_{k}': per[k] for k in ('precision', 'recall', 'f1')
+                            if per.get(k) is not None})
+        return metrics
+
+    def _kitti_lines(self, result: dict, calib) -> str:
+        """A frame's predictions as KITTI result lines (camera-rect boxes + score)."""
+        keep = result['scores'] >= self.score_thr
+        boxes, scores, labels = (result['boxes'][keep], result['scores'][keep],
+                                 result['labels'][keep])
+        if result['box_type'] == 'LiDARInstance3DBoxes':
+            cam = lidar_boxes_to_cam(boxes, calib)               # x y z h w l ry
+        else:
+            cam = boxes[:, [0, 1, 2, 4, 5, 3, 6]]                # x y z l h w ry -> h w l
+        lines = []
+        for box, score, label in zip(cam, scores, labels):
+            alpha = float(box[6] - np.arctan2(box[0], box[2]))
+            lines.append(format_label(LabelObject(
+                cls=self.classes[int(label)], truncated=0.0, occluded=0, alpha=alpha,
+                bbox2d=np.zeros(4), dims_hwl=box[3:6], location_rect=box[0:3],
+                rotation_y=float(box[6]), score=float(score))))
+        return ''.join(lines)

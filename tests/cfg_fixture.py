@@ -1,0 +1,65 @@
+"""Point a real config at a test fixture and shrink only what the CPU cannot afford.
+
+Data roots, batch size, workers, epochs/iterations and (for the LiDAR grids) the point-cloud
+range change; architecture, heads, losses, pipelines and evaluators stay those of the config.
+"""
+from __future__ import annotations
+
+CPU_RANGE = [0, -15.36, -3, 30.72, 15.36, 1]   # covers the fixture's objects (6-30 m ahead)
+
+
+def _walk(node):
+    if isinstance(node, dict):
+        yield node
+        for value in node.values():
+            yield from _walk(value)
+    elif isinstance(node, (list, tuple)):
+        for value in node:
+            yield from _walk(value)
+
+
+def retarget(cfg, root: str, iterations: int = 2):
+    """Use ``root`` (an RZDG fixture with infos) for every dataset, sampler and metric."""
+    root = str(root).rstrip('/') + '/'
+    old_root = cfg.get('data_root')
+    for node in _walk(cfg._cfg_dict if hasattr(cfg, '_cfg_dict') else cfg):
+        for key in ('data_root', 'info_path', 'ann_file'):
+            value = node.get(key)
+            if isinstance(value, str) and old_root and value.startswith(old_root):
+                node[key] = root + value[len(old_root):]
+        if 'sample_groups' in node:    # tiny fixture: keep every object for GT sampling
+            node['prepare'] = dict(filter_by_difficulty=[],
+                                   filter_by_min_points={c: 1 for c in node['classes']})
+    for name in ('train_dataloader', 'val_dataloader', 'test_dataloader'):
+        loader = cfg[name]
+        loader.update(batch_size=1, num_workers=0, persistent_workers=False)
+    cfg.train_cfg = dict(type='IterBasedTrainLoop', max_iters=iterations,
+                         val_interval=iterations * 10)
+    cfg.param_scheduler = []
+    cfg.default_hooks.checkpoint = dict(type='CheckpointHook', interval=iterations,
+                                        by_epoch=False)
+    cfg.default_hooks.logger = dict(type='LoggerHook', interval=1)
+    cfg.log_processor = dict(type='LogProcessor', window_size=1, by_epoch=False)
+    return cfg
+
+
+def shrink_lidar_grid(cfg, point_range=CPU_RANGE):
+    """Smaller BEV grid, same voxel size: fewer pillars for a CPU step."""
+    model = cfg.model
+    voxel_layer = model.data_preprocessor.voxel_layer
+    voxel = voxel_layer.voxel_size
+    voxel_layer.point_cloud_range = point_range
+    for key in ('voxel_encoder', 'pts_voxel_encoder'):
+        if key in model:
+            model[key].point_cloud_range = point_range
+    nx = round((point_range[3] - point_range[0]) / voxel[0])
+    ny = round((point_range[4] - point_range[1]) / voxel[1])
+    if 'middle_encoder' in model:
+        model.middle_encoder.output_shape = [ny, nx]
+    if 'pts_middle_encoder' in model:
+        nz = round((point_range[5] - point_range[2]) / voxel[2]) + 1
+        model.pts_middle_encoder.sparse_shape = [nz, ny, nx]
+    head = model.get('bbox_head') or model.get('pts_bbox_head')
+    head.anchor_generator.ranges = [[*point_range[:2], r[2], *point_range[3:5], r[5]]
+                                    for r in head.anchor_generator.ranges]
+    return cfg

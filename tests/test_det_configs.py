@@ -1,0 +1,72 @@
+"""Detector configs: build, train 2 iterations through mmengine's loop on the fixture, save a
+checkpoint, evaluate it with tools/test.py (AP and geo metrics)."""
+import glob
+import os
+
+import pytest
+import torch
+from mmengine.config import Config
+from mmengine.runner import Runner
+
+from cfg_fixture import retarget, shrink_lidar_grid
+
+DETECTORS = ['pointpillars']
+DOMAINS = ['real', 'sim', 'sim2real']
+CONFIGS = [f'configs/{m}_rzdg_{d}.py' for m in DETECTORS for d in DOMAINS]
+
+
+def _no_url(node):
+    text = str(node)
+    return 'http://' not in text and 'https://' not in text
+
+
+@pytest.mark.parametrize('path', CONFIGS)
+def test_config_builds_without_downloads(path):
+    from mmdet3d.registry import MODELS
+    from mmengine.registry import DefaultScope
+    import rzdg  # noqa: F401
+    cfg = Config.fromfile(path)
+    assert cfg.custom_imports.imports == ['rzdg']
+    assert _no_url(cfg._cfg_dict.to_dict())
+    with DefaultScope.overwrite_default_scope('mmdet3d'):
+        model = MODELS.build(cfg.model)
+    assert sum(p.numel() for p in model.parameters()) > 1e5
+
+
+def _train(config, root, work_dir, extra=()):
+    from tools.train import build_config, parse_args
+    cfg = build_config(parse_args([config, '--work-dir', str(work_dir), *extra]))
+    cfg = shrink_lidar_grid(retarget(cfg, root))
+    runner = Runner.from_cfg(cfg)
+    runner.train()
+    return runner, work_dir / 'iter_2.pth'
+
+
+@pytest.mark.parametrize('model', DETECTORS)
+def test_train_two_iterations_then_test(model, sim_root, tmp_path, capsys):
+    _, ckpt = _train(f'configs/{model}_rzdg_sim.py', sim_root, tmp_path / 'train')
+    assert ckpt.is_file()
+
+    from tools.test import build_config, parse_args
+    cfg = build_config(parse_args([f'configs/{model}_rzdg_sim.py', str(ckpt),
+                                   '--work-dir', str(tmp_path / 'test')]))
+    cfg = shrink_lidar_grid(retarget(cfg, sim_root))
+    metrics = Runner.from_cfg(cfg).test()
+    assert 'RZDG/mAP_3D_AP40_moderate' in metrics and 'RZDG/mAP_BEV_AP11_moderate' in metrics
+    assert {'geo/precision', 'geo/recall', 'geo/f1'} <= set(metrics)
+    out = capsys.readouterr().out
+    assert 'road_beacon AP40' in out and 'geo-localization @1.00 m' in out
+
+
+def test_sim2real_starts_from_the_sim_weights(sim_root, tmp_path):
+    sim_runner, sim_ckpt = _train('configs/pointpillars_rzdg_sim.py', sim_root, tmp_path / 'sim')
+    from tools.train import build_config, parse_args
+    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim2real.py', '--work-dir',
+                                   str(tmp_path / 'ft'), '--cfg-options',
+                                   f'load_from={sim_ckpt}']))
+    cfg = shrink_lidar_grid(retarget(cfg, sim_root))
+    runner = Runner.from_cfg(cfg)
+    runner.load_or_resume()
+    want = torch.load(sim_ckpt, map_location='cpu', weights_only=False)['state_dict']
+    got = runner.model.state_dict()
+    assert all(torch.equal(got[k], want[k]) for k in want)
