@@ -1,0 +1,112 @@
+"""Options of the RZDG-Sim generator; the defaults reproduce the paper's simulated sensor suite."""
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+PRESETS = ('full', 'small')
+
+
+@dataclass(frozen=True)
+class SimConfig:
+    """Everything that decides the bytes of a generated dataset (same config -> same bytes)."""
+
+    preset: str = 'full'
+    scenes: int = 10
+    frames: int = 100                  # frames per scene (10 Hz -> 10 s)
+    seed: int = 0
+    # where and how the drive starts
+    origin_lat_deg: float = 48.7665    # Ingolstadt, where RZDG-real was recorded
+    origin_lon_deg: float = 11.4258
+    origin_alt_m: float = 420.0        # ellipsoidal height of the road surface at the origin
+    heading_deg: float = 90.0          # compass heading (0 = North, clockwise) of every start
+    scene_spacing_m: float = 2000.0    # scene k starts k * spacing to the right of scene 0's start
+    frame_rate_hz: float = 10.0
+    # GNSS/INS error model (rzdg.sim.poses): white noise plus an optional Gauss-Markov bias
+    gps_noise_m: float = 0.02          # 1-sigma white position noise per E/N/U axis
+    heading_noise_deg: float = 2.0     # 1-sigma white heading noise
+    attitude_noise_deg: float = 0.0    # 1-sigma white roll / pitch noise
+    gps_bias_m: float = 0.0            # stationary 1-sigma of the slowly drifting position bias
+    heading_bias_deg: float = 0.0      # stationary 1-sigma of the slowly drifting heading bias
+    bias_tau_s: float = 100.0          # correlation time of the bias (first-order Gauss-Markov)
+    # LiDAR (spinning, 128 channels, 2.6 M points/s at 10 Hz = 128 x 2048)
+    lidar_beams: int = 128
+    lidar_columns: int = 2048
+    lidar_vfov_min_deg: float = -22.5
+    lidar_vfov_max_deg: float = 22.5
+    lidar_range_m: float = 120.0
+    lidar_range_noise_m: float = 0.02  # 1-sigma range noise, truncated at 3 sigma
+    lidar_dropout: float = 0.02        # probability a return is lost (plus more for dark surfaces)
+    # camera
+    image_width: int = 1280
+    image_height: int = 720
+    hfov_deg: float = 90.0
+    image_noise: float = 2.0           # 1-sigma pixel noise in grey levels
+    # annotation
+    label_range_m: float = 100.0       # 3D boxes only for objects this close to the camera, in FOV
+    key_every: int = 1                 # every k-th frame of a scene is an annotated key frame
+    seg_every: int = 1                 # every k-th key frame also gets a segmentation mask
+    val_fraction: float = 0.2
+    test_fraction: float = 0.0
+    # scene content
+    compact: bool = False              # few objects close to the start (the 'small' preset)
+    distractor_density: float = 1.0
+
+    def __post_init__(self):
+        if self.preset not in PRESETS:
+            raise ValueError(f'unknown preset {self.preset!r}, expected one of {PRESETS}')
+        positive = ('scenes', 'frames', 'lidar_beams', 'lidar_columns', 'image_width',
+                    'image_height', 'key_every', 'seg_every', 'frame_rate_hz', 'lidar_range_m',
+                    'label_range_m', 'bias_tau_s')
+        for name in positive:
+            if not getattr(self, name) > 0:
+                raise ValueError(f'{name} must be > 0, got {getattr(self, name)}')
+        for name in ('gps_noise_m', 'heading_noise_deg', 'attitude_noise_deg', 'gps_bias_m',
+                     'heading_bias_deg', 'lidar_range_noise_m', 'image_noise',
+                     'distractor_density', 'scene_spacing_m'):
+            if getattr(self, name) < 0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
+        if not 0 <= self.lidar_dropout < 1:
+            raise ValueError(f'lidar_dropout must be in [0, 1), got {self.lidar_dropout}')
+        if not (0 <= self.val_fraction and 0 <= self.test_fraction
+                and self.val_fraction + self.test_fraction < 1):
+            raise ValueError('val_fraction and test_fraction must be >= 0 with sum < 1')
+        if not -90 < self.origin_lat_deg < 90:
+            raise ValueError(f'origin latitude {self.origin_lat_deg} out of (-90, 90)')
+        if not -180 <= self.origin_lon_deg <= 180:
+            raise ValueError(f'origin longitude {self.origin_lon_deg} out of [-180, 180]')
+        if not 0 < self.hfov_deg < 170:
+            raise ValueError(f'hfov_deg must be in (0, 170), got {self.hfov_deg}')
+        if not self.lidar_vfov_min_deg < self.lidar_vfov_max_deg:
+            raise ValueError('lidar_vfov_min_deg must be below lidar_vfov_max_deg')
+
+    @classmethod
+    def from_preset(cls, preset: str = 'full', **overrides) -> 'SimConfig':
+        """The preset's defaults with ``overrides`` (None values are ignored) on top.
+
+        Besides the field names, ``origin=(lat_deg, lon_deg)`` and ``image_size=(w, h)`` are
+        accepted, as on the command line.
+        """
+        overrides = dict(overrides)
+        if overrides.get('origin') is not None:
+            overrides['origin_lat_deg'], overrides['origin_lon_deg'] = overrides['origin']
+        if overrides.get('image_size') is not None:
+            overrides['image_width'], overrides['image_height'] = overrides['image_size']
+        overrides.pop('origin', None)
+        overrides.pop('image_size', None)
+        if preset not in PRESETS:
+            raise ValueError(f'unknown preset {preset!r}, expected one of {PRESETS}')
+        values = dict(preset=preset)
+        if preset == 'small':
+            values.update(scenes=2, frames=4, lidar_beams=32, lidar_columns=512,
+                          image_width=320, image_height=180, compact=True,
+                          distractor_density=0.3)
+        names = {f.name for f in dataclasses.fields(cls)}
+        unknown = set(overrides) - names
+        if unknown:
+            raise TypeError(f'unknown option(s) {sorted(unknown)}')
+        values.update({k: v for k, v in overrides.items() if v is not None})
+        return cls(**values)
+
+    def to_dict(self) -> dict:
+        return dataclasses.asdict(self)

@@ -1,0 +1,102 @@
+"""Generate a synthetic RZDG-format dataset (RZDG-Sim): LiDAR, camera, GNSS/INS, labels, geo truth.
+
+    python tools/make_sim.py --out data/rzdg_sim [--scenes N] [--frames F] [--seed S]
+        [--origin LAT LON] [--heading-deg H] [--gps-noise-m 0.02] [--heading-noise-deg 2.0]
+        [--preset full|small] [--workers N] [--overwrite]
+
+Defaults reproduce the paper's simulated sensors (128 x 2048 LiDAR, 1280x720 camera with 90 deg
+HFOV, 20 mm / 2 deg GNSS/INS noise, 10 Hz); ``--preset small`` makes tiny fast scenes for tests.
+Options left out take the preset's value. The same options and seed give the same bytes.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from rzdg.sim.config import PRESETS, SimConfig  # noqa: E402
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--out', required=True, type=Path, help='dataset root to write')
+    p.add_argument('--preset', choices=PRESETS, default='full')
+    p.add_argument('--scenes', type=int, help='number of scenes (drives)')
+    p.add_argument('--frames', type=int, help='frames per scene')
+    p.add_argument('--seed', type=int)
+    p.add_argument('--origin', nargs=2, type=float, metavar=('LAT', 'LON'),
+                   help='WGS84 start of the first scene (degrees)')
+    p.add_argument('--origin-alt-m', type=float, help='ellipsoidal height of the road there')
+    p.add_argument('--heading-deg', type=float,
+                   help='compass heading the ego starts in (0 = North, clockwise)')
+    p.add_argument('--scene-spacing-m', type=float,
+                   help='scene k starts k * this to the right of the first start')
+    noise = p.add_argument_group('GNSS/INS noise (white + optional Gauss-Markov bias)')
+    noise.add_argument('--gps-noise-m', type=float)
+    noise.add_argument('--heading-noise-deg', type=float)
+    noise.add_argument('--attitude-noise-deg', type=float, help='roll / pitch white noise')
+    noise.add_argument('--gps-bias-m', type=float)
+    noise.add_argument('--heading-bias-deg', type=float)
+    noise.add_argument('--bias-tau-s', type=float, help='bias correlation time')
+    sensors = p.add_argument_group('sensors')
+    sensors.add_argument('--lidar-beams', type=int)
+    sensors.add_argument('--lidar-columns', type=int)
+    sensors.add_argument('--lidar-range-m', type=float)
+    sensors.add_argument('--lidar-range-noise-m', type=float)
+    sensors.add_argument('--lidar-dropout', type=float)
+    sensors.add_argument('--image-size', nargs=2, type=int, metavar=('W', 'H'))
+    sensors.add_argument('--hfov-deg', type=float)
+    sensors.add_argument('--image-noise', type=float)
+    ann = p.add_argument_group('annotation and splits')
+    ann.add_argument('--label-range-m', type=float)
+    ann.add_argument('--key-every', type=int, help='every k-th frame is an annotated key frame')
+    ann.add_argument('--seg-every', type=int, help='every k-th key frame gets a mask')
+    ann.add_argument('--val-fraction', type=float)
+    ann.add_argument('--test-fraction', type=float)
+    p.add_argument('--distractor-density', type=float)
+    p.add_argument('--workers', type=int, default=1, help='scenes rendered in parallel')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace a dataset previously written by make_sim in --out')
+    p.add_argument('--no-progress', action='store_true')
+    return p
+
+
+def options_from_args(args) -> dict:
+    """argparse namespace -> generate_dataset options (None = the preset's default)."""
+    opts = {k: getattr(args, k) for k in (
+        'scenes', 'frames', 'seed', 'origin_alt_m', 'heading_deg', 'scene_spacing_m',
+        'gps_noise_m', 'heading_noise_deg', 'attitude_noise_deg', 'gps_bias_m',
+        'heading_bias_deg', 'bias_tau_s', 'lidar_beams', 'lidar_columns', 'lidar_range_m',
+        'lidar_range_noise_m', 'lidar_dropout', 'hfov_deg', 'image_noise', 'label_range_m',
+        'key_every', 'seg_every', 'val_fraction', 'test_fraction', 'distractor_density')}
+    if args.origin is not None:
+        opts['origin_lat_deg'], opts['origin_lon_deg'] = args.origin
+    if args.image_size is not None:
+        opts['image_width'], opts['image_height'] = args.image_size
+    return opts
+
+
+def main(argv=None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        config = SimConfig.from_preset(args.preset, **options_from_args(args))
+    except (ValueError, TypeError) as err:
+        print(f'make_sim: {err}', file=sys.stderr)
+        return 2
+    from rzdg.sim import generate_dataset
+    try:
+        summary = generate_dataset(args.out, config, workers=args.workers,
+                                   progress=not args.no_progress, overwrite=args.overwrite)
+    except FileExistsError as err:
+        print(f'make_sim: {err}', file=sys.stderr)
+        return 2
+    print(json.dumps({'out': summary['out'], 'frames': summary['frames'],
+                      'boxes': summary['boxes'], 'scenes': len(summary['scenes'])}))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
