@@ -3,7 +3,8 @@
     python tools/dataset_stats.py --root data/rzdg_sim [--split train] [--json out.json]
 
 Prints, per class: box count, size (l, w, h) mean/std — the anchor sizes —, bottom-height mean,
-range of box centres in LiDAR x/y/z, and LiDAR points per box.
+camera depth mean/std (SMOKE's depth prior), range of box centres in LiDAR x/y/z, and LiDAR
+points per box.
 """
 from __future__ import annotations
 
@@ -25,6 +26,7 @@ def collect_boxes(root: RZDGRoot, frame_ids) -> dict[str, dict[str, np.ndarray]]
     """LiDAR boxes (N, 7) and points-in-box counts (N,) per class over the frames."""
     boxes = {c: [] for c in CLASSES}
     counts = {c: [] for c in CLASSES}
+    depths = {c: [] for c in CLASSES}
     for frame_id in tqdm(frame_ids, desc='frames'):
         labels = [o for o in root.labels(frame_id) if o.cls in CLASSES]
         if not labels:
@@ -35,8 +37,9 @@ def collect_boxes(root: RZDGRoot, frame_ids) -> dict[str, dict[str, np.ndarray]]
         for obj, box, n in zip(labels, lidar_boxes, inside):
             boxes[obj.cls].append(box)
             counts[obj.cls].append(n)
-    return {c: {'boxes': np.reshape(boxes[c], (-1, 7)), 'points': np.array(counts[c])}
-            for c in CLASSES}
+            depths[obj.cls].append(obj.location_rect[2])
+    return {c: {'boxes': np.reshape(boxes[c], (-1, 7)), 'points': np.array(counts[c]),
+                'depths': np.array(depths[c])} for c in CLASSES}
 
 
 def summarize(per_class) -> dict:
@@ -51,6 +54,8 @@ def summarize(per_class) -> dict:
             'size_lwh_mean_m': b[:, 3:6].mean(0).round(3).tolist(),
             'size_lwh_std_m': b[:, 3:6].std(0).round(3).tolist(),
             'bottom_z_mean_m': round(float(b[:, 2].mean()), 3),
+            'camera_depth_mean_std_m': [round(float(data['depths'].mean()), 2),
+                                        round(float(data['depths'].std()), 2)],
             'centre_min_xyz_m': b[:, :3].min(0).round(2).tolist(),
             'centre_max_xyz_m': b[:, :3].max(0).round(2).tolist(),
             'points_per_box_mean': round(float(n.mean()), 1),

@@ -163,11 +163,12 @@ def format_label(obj: LabelObject) -> str:
 
 
 def kitti_difficulty(obj: LabelObject) -> int:
-    """KITTI criteria: 0 easy, 1 moderate, 2 hard, -1 none."""
+    """KITTI criteria as mmdet3d applies them (2D height strictly above 40/25/25 px):
+    0 easy, 1 moderate, 2 hard, -1 none."""
     height = obj.bbox2d[3] - obj.bbox2d[1]
     for level, (min_h, max_occ, max_trunc) in enumerate(
             [(40, 0, 0.15), (25, 1, 0.30), (25, 2, 0.50)]):
-        if height >= min_h and obj.occluded <= max_occ and obj.truncated <= max_trunc:
+        if height > min_h and obj.occluded <= max_occ and obj.truncated <= max_trunc:
             return level
     return -1
 
