@@ -8,9 +8,9 @@ import torch
 from mmengine.config import Config
 from mmengine.runner import Runner
 
-from cfg_fixture import retarget, shrink_lidar_grid
+from cfg_fixture import retarget, shrink_for_cpu
 
-DETECTORS = ['pointpillars']
+DETECTORS = ['pointpillars', 'smoke', 'mvxnet']
 DOMAINS = ['real', 'sim', 'sim2real']
 CONFIGS = [f'configs/{m}_rzdg_{d}.py' for m in DETECTORS for d in DOMAINS]
 
@@ -36,7 +36,7 @@ def test_config_builds_without_downloads(path):
 def _train(config, root, work_dir, extra=()):
     from tools.train import build_config, parse_args
     cfg = build_config(parse_args([config, '--work-dir', str(work_dir), *extra]))
-    cfg = shrink_lidar_grid(retarget(cfg, root))
+    cfg = shrink_for_cpu(retarget(cfg, root))
     runner = Runner.from_cfg(cfg)
     runner.train()
     return runner, work_dir / 'iter_2.pth'
@@ -50,7 +50,7 @@ def test_train_two_iterations_then_test(model, sim_root, tmp_path, capsys):
     from tools.test import build_config, parse_args
     cfg = build_config(parse_args([f'configs/{model}_rzdg_sim.py', str(ckpt),
                                    '--work-dir', str(tmp_path / 'test')]))
-    cfg = shrink_lidar_grid(retarget(cfg, sim_root))
+    cfg = shrink_for_cpu(retarget(cfg, sim_root))
     metrics = Runner.from_cfg(cfg).test()
     assert 'RZDG/mAP_3D_AP40_moderate' in metrics and 'RZDG/mAP_BEV_AP11_moderate' in metrics
     assert {'geo/precision', 'geo/recall', 'geo/f1'} <= set(metrics)
@@ -64,9 +64,34 @@ def test_sim2real_starts_from_the_sim_weights(sim_root, tmp_path):
     cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim2real.py', '--work-dir',
                                    str(tmp_path / 'ft'), '--cfg-options',
                                    f'load_from={sim_ckpt}']))
-    cfg = shrink_lidar_grid(retarget(cfg, sim_root))
+    cfg = shrink_for_cpu(retarget(cfg, sim_root))
     runner = Runner.from_cfg(cfg)
     runner.load_or_resume()
     want = torch.load(sim_ckpt, map_location='cpu', weights_only=False)['state_dict']
     got = runner.model.state_dict()
     assert all(torch.equal(got[k], want[k]) for k in want)
+
+
+def test_two_process_gloo_training(sim_root, tmp_path):
+    """tools/dist_train.sh with 2 CPU processes (gloo) runs 2 iterations and saves a checkpoint."""
+    import socket
+    import subprocess
+    import sys
+    from tools.train import build_config, parse_args
+    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim.py']))
+    cfg = shrink_for_cpu(retarget(cfg, sim_root))
+    cfg.work_dir = str(tmp_path / 'dist')
+    config = tmp_path / 'dist_config.py'
+    cfg.dump(str(config))
+    with socket.socket() as sock:          # a free port for the rendezvous
+        sock.bind(('127.0.0.1', 0))
+        port = sock.getsockname()[1]
+    env = dict(os.environ, PORT=str(port), PYTHON=sys.executable, OMP_NUM_THREADS='1')
+    proc = subprocess.run(['bash', 'tools/dist_train.sh', str(config), '2'], env=env,
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
+    assert (tmp_path / 'dist' / 'iter_2.pth').is_file()
+    logs = glob.glob(str(tmp_path / 'dist' / '*' / '*.log'))
+    text = open(logs[0]).read()
+    assert 'Distributed training: True' in text and "'backend': 'gloo'" in text
+    assert 'GPU number: 2' in text          # mmengine's name for the world size

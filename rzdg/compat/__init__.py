@@ -2,9 +2,11 @@
 
 Applied once by ``import rzdg``; never edits site-packages. Each patch is small, idempotent and
 documented in its module: checkpoint loading under torch's ``weights_only`` default, a CPU path for
-mmcv's DynamicScatter, and spconv's CUDA-only stream lookup in its backward pass.
+mmcv's DynamicScatter, spconv's CUDA-only stream lookup in its backward pass, and mmengine's
+CUDA-only distributed setup.
 """
 from .checkpoint import patch_checkpoint_loading
+from .dist_cpu import patch_cpu_distributed
 from .dynamic_scatter import dynamic_scatter_cpu, patch_dynamic_scatter
 from .spconv_cpu import patch_spconv_cpu_backward
 
@@ -19,8 +21,9 @@ def apply_all():
     patch_checkpoint_loading()
     patch_dynamic_scatter()
     patch_spconv_cpu_backward()
+    patch_cpu_distributed()
     _applied = True
 
 
-__all__ = ['apply_all', 'dynamic_scatter_cpu', 'patch_checkpoint_loading',
+__all__ = ['apply_all', 'dynamic_scatter_cpu', 'patch_checkpoint_loading', 'patch_cpu_distributed',
            'patch_dynamic_scatter', 'patch_spconv_cpu_backward']
