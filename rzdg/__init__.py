@@ -23,6 +23,7 @@ _REGISTERING_MODULES = (
     'rzdg.evaluation',                  # RZDGKittiMetric (mmdet3d)
     'rzdg.evaluation.geo_metric',       # RZDGGeoMetric (mmdet3d)
     'rzdg.tracking',                    # tracker (mmengine)
+    'rzdg.engine',                      # InferenceTimeHook (mmengine)
 )
 
 

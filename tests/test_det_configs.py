@@ -1,6 +1,7 @@
 """Detector configs: build, train 2 iterations through mmengine's loop on the fixture, save a
 checkpoint, evaluate it with tools/test.py (AP and geo metrics)."""
 import glob
+import json
 import os
 
 import pytest
@@ -47,15 +48,21 @@ def test_train_two_iterations_then_test(model, sim_root, tmp_path, capsys):
     _, ckpt = _train(f'configs/{model}_rzdg_sim.py', sim_root, tmp_path / 'train')
     assert ckpt.is_file()
 
-    from tools.test import build_config, parse_args
+    from tools.test import build_config, parse_args, run_test
     cfg = build_config(parse_args([f'configs/{model}_rzdg_sim.py', str(ckpt),
                                    '--work-dir', str(tmp_path / 'test')]))
-    cfg = shrink_for_cpu(retarget(cfg, sim_root))
-    metrics = Runner.from_cfg(cfg).test()
+    metrics = run_test(shrink_for_cpu(retarget(cfg, sim_root)))
     assert 'RZDG/mAP_3D_AP40_moderate' in metrics and 'RZDG/mAP_BEV_AP11_moderate' in metrics
     assert {'geo/precision', 'geo/recall', 'geo/f1'} <= set(metrics)
+    assert metrics['inference_ms_per_frame'] > 0
     out = capsys.readouterr().out
     assert 'road_beacon AP40' in out and 'geo-localization @1.00 m' in out
+    saved = json.loads((tmp_path / 'test' / 'metrics.json').read_text())
+    assert saved['geo/f1'] == pytest.approx(metrics['geo/f1'])
+    # per-frame predictions that tools/geoloc.py --pred reads
+    from rzdg.datasets.readers import read_imageset, read_label
+    for frame_id in read_imageset(sim_root / 'ImageSets' / 'val.txt'):
+        read_label(tmp_path / 'test' / 'predictions' / f'{frame_id}.txt', with_score=True)
 
 
 def test_sim2real_starts_from_the_sim_weights(sim_root, tmp_path):

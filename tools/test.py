@@ -2,6 +2,11 @@
 
     python tools/test.py CONFIG CHECKPOINT [--work-dir DIR] [--show-dir DIR]
         [--pred-dir DIR] [--cfg-options k=v ...] [--launcher ...]
+
+Prints the metric tables (AP3D / APBEV and geo P/R/F1 for detectors, IoU / Acc for segmenters)
+and the inference time per frame; writes ``<work_dir>/metrics.json`` and, for detectors, the
+per-frame KITTI result files under ``--pred-dir`` (default ``<work_dir>/predictions``), which
+``tools/geoloc.py --pred`` reads.
 """
 from __future__ import annotations
 
@@ -17,6 +22,7 @@ import rzdg  # noqa: E402,F401
 from mmengine.config import Config, DictAction  # noqa: E402
 from mmengine.runner import Runner  # noqa: E402
 
+from rzdg.utils.io import atomic_dump_json  # noqa: E402
 from tools.train import use_cpu_collectives  # noqa: E402
 
 
@@ -26,6 +32,8 @@ def parse_args(argv=None):
     parser.add_argument('checkpoint', help='checkpoint file')
     parser.add_argument('--work-dir', help='the dir to save logs and metrics')
     parser.add_argument('--show-dir', help='save visualised predictions to this dir')
+    parser.add_argument('--pred-dir', help='per-frame KITTI result files of a 3D detector '
+                                           '(default: <work_dir>/predictions)')
     parser.add_argument('--cfg-options', nargs='+', action=DictAction,
                         help='override config settings, key=value')
     parser.add_argument('--launcher', choices=['none', 'pytorch', 'slurm', 'mpi'],
@@ -48,6 +56,15 @@ def build_config(args) -> Config:
         cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(args.config))[0])
     cfg.load_from = args.checkpoint
     use_cpu_collectives(cfg)
+    pred_dir = args.pred_dir or osp.join(cfg.work_dir, 'predictions')
+    evaluators = cfg.test_evaluator if isinstance(cfg.test_evaluator, list) else [
+        cfg.test_evaluator]
+    for metric in evaluators:
+        if metric.get('type') == 'RZDGKittiMetric' and not metric.get('pred_dir'):
+            metric['pred_dir'] = pred_dir
+    hooks = cfg.get('custom_hooks') or []
+    if not any(h.get('type') == 'InferenceTimeHook' for h in hooks):
+        cfg.custom_hooks = [*hooks, dict(type='InferenceTimeHook')]
     if args.show_dir:
         vis = cfg.default_hooks.get('visualization')
         if vis is None:
@@ -56,10 +73,20 @@ def build_config(args) -> Config:
     return cfg
 
 
+def run_test(cfg: Config) -> dict:
+    """Test with a built config; writes ``<work_dir>/metrics.json``."""
+    runner = Runner.from_cfg(cfg)
+    metrics = runner.test()
+    if runner.rank == 0:
+        path = osp.join(cfg.work_dir, 'metrics.json')
+        atomic_dump_json(path, {k: float(v) if hasattr(v, '__float__') else v
+                                for k, v in metrics.items()})
+        runner.logger.info(f'metrics written to {path}')
+    return metrics
+
+
 def main(argv=None):
-    args = parse_args(argv)
-    runner = Runner.from_cfg(build_config(args))
-    return runner.test()
+    return run_test(build_config(parse_args(argv)))
 
 
 if __name__ == '__main__':
