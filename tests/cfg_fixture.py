@@ -5,28 +5,16 @@ range change; architecture, heads, losses, pipelines and evaluators stay those o
 """
 from __future__ import annotations
 
+from rzdg.utils.config import walk_config, set_data_root
+
 CPU_RANGE = [0, -15.36, -3, 30.72, 15.36, 1]   # covers the fixture's objects (6-30 m ahead)
 
 
-def _walk(node):
-    if isinstance(node, dict):
-        yield node
-        for value in node.values():
-            yield from _walk(value)
-    elif isinstance(node, (list, tuple)):
-        for value in node:
-            yield from _walk(value)
-
-
 def retarget(cfg, root: str, iterations: int = 2):
-    """Use ``root`` (an RZDG fixture with infos) for every dataset, sampler and metric."""
-    root = str(root).rstrip('/') + '/'
-    old_root = cfg.get('data_root')
-    for node in _walk(cfg._cfg_dict if hasattr(cfg, '_cfg_dict') else cfg):
-        for key in ('data_root', 'info_path', 'ann_file'):
-            value = node.get(key)
-            if isinstance(value, str) and old_root and value.startswith(old_root):
-                node[key] = root + value[len(old_root):]
+    """Use ``root`` (an RZDG fixture with infos) everywhere; keep every object for GT sampling;
+    run ``iterations`` iterations and save a checkpoint after them."""
+    set_data_root(cfg, root)
+    for node in walk_config(cfg._cfg_dict):
         if 'sample_groups' in node:    # tiny fixture: keep every object for GT sampling
             node['prepare'] = dict(filter_by_difficulty=[],
                                    filter_by_min_points={c: 1 for c in node['classes']})
@@ -71,7 +59,7 @@ def shrink_lidar_grid(cfg, approx_range=CPU_RANGE):
 
 def shrink_images(cfg, scale=(320, 180)):
     """Resize images to the fixture's own size instead of up-sampling them to 1280x720."""
-    for node in _walk(cfg._cfg_dict):
+    for node in walk_config(cfg._cfg_dict):
         if node.get('type') == 'AffineResize':
             node['img_scale'] = scale
         elif node.get('type') == 'Resize' and 'scale' in node:

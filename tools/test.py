@@ -22,6 +22,7 @@ import rzdg  # noqa: E402,F401
 from mmengine.config import Config, DictAction  # noqa: E402
 from mmengine.runner import Runner  # noqa: E402
 
+from rzdg.utils.config import set_data_root  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 from tools.train import use_cpu_collectives  # noqa: E402
 
@@ -34,6 +35,8 @@ def parse_args(argv=None):
     parser.add_argument('--show-dir', help='save visualised predictions to this dir')
     parser.add_argument('--pred-dir', help='per-frame KITTI result files of a 3D detector '
                                            '(default: <work_dir>/predictions)')
+    parser.add_argument('--data-root', help="use this dataset root instead of the config's "
+                                           '(every dataset, GT sampler and metric)')
     parser.add_argument('--cfg-options', nargs='+', action=DictAction,
                         help='override config settings, key=value')
     parser.add_argument('--launcher', choices=['none', 'pytorch', 'slurm', 'mpi'],
@@ -48,6 +51,8 @@ def parse_args(argv=None):
 def build_config(args) -> Config:
     cfg = Config.fromfile(args.config)
     cfg.launcher = args.launcher
+    if args.data_root is not None:
+        set_data_root(cfg, args.data_root)
     if args.cfg_options is not None:
         cfg.merge_from_dict(args.cfg_options)
     if args.work_dir is not None:
