@@ -11,7 +11,6 @@ per-frame KITTI result files under ``--pred-dir`` (default ``<work_dir>/predicti
 from __future__ import annotations
 
 import argparse
-import os
 import os.path as osp
 import sys
 from pathlib import Path
@@ -19,12 +18,11 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 import rzdg  # noqa: E402,F401
-from mmengine.config import Config, DictAction  # noqa: E402
+from mmengine.config import Config  # noqa: E402
 from mmengine.runner import Runner  # noqa: E402
 
-from rzdg.utils.config import set_data_root  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from tools.train import use_cpu_collectives  # noqa: E402
+from tools.train import add_common_args, finish_args, load_config  # noqa: E402
 
 
 def parse_args(argv=None):
@@ -35,32 +33,13 @@ def parse_args(argv=None):
     parser.add_argument('--show-dir', help='save visualised predictions to this dir')
     parser.add_argument('--pred-dir', help='per-frame KITTI result files of a 3D detector '
                                            '(default: <work_dir>/predictions)')
-    parser.add_argument('--data-root', help="use this dataset root instead of the config's "
-                                           '(every dataset, GT sampler and metric)')
-    parser.add_argument('--cfg-options', nargs='+', action=DictAction,
-                        help='override config settings, key=value')
-    parser.add_argument('--launcher', choices=['none', 'pytorch', 'slurm', 'mpi'],
-                        default='none', help='job launcher')
-    parser.add_argument('--local_rank', '--local-rank', type=int, default=0)
-    args = parser.parse_args(argv)
-    if 'LOCAL_RANK' not in os.environ:
-        os.environ['LOCAL_RANK'] = str(args.local_rank)
-    return args
+    add_common_args(parser)
+    return finish_args(parser.parse_args(argv))
 
 
 def build_config(args) -> Config:
-    cfg = Config.fromfile(args.config)
-    cfg.launcher = args.launcher
-    if args.data_root is not None:
-        set_data_root(cfg, args.data_root)
-    if args.cfg_options is not None:
-        cfg.merge_from_dict(args.cfg_options)
-    if args.work_dir is not None:
-        cfg.work_dir = args.work_dir
-    elif cfg.get('work_dir', None) is None:
-        cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(args.config))[0])
+    cfg = load_config(args)
     cfg.load_from = args.checkpoint
-    use_cpu_collectives(cfg)
     pred_dir = args.pred_dir or osp.join(cfg.work_dir, 'predictions')
     evaluators = cfg.test_evaluator if isinstance(cfg.test_evaluator, list) else [
         cfg.test_evaluator]

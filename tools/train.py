@@ -20,15 +20,8 @@ from mmengine.runner import Runner  # noqa: E402
 from rzdg.utils.config import set_data_root  # noqa: E402
 
 
-def parse_args(argv=None):
-    parser = argparse.ArgumentParser(description='Train an RZDG model')
-    parser.add_argument('config', help='train config file path')
-    parser.add_argument('--work-dir', help='the dir to save logs and models')
-    parser.add_argument('--amp', action='store_true', help='automatic mixed precision (GPU)')
-    parser.add_argument('--auto-scale-lr', action='store_true',
-                        help='scale the learning rate with the total batch size')
-    parser.add_argument('--resume', nargs='?', type=str, const='auto',
-                        help='resume from CKPT, or from the latest checkpoint of the work dir')
+def add_common_args(parser: argparse.ArgumentParser):
+    """Arguments tools/train.py and tools/test.py share (mmdet3d / mmseg names)."""
     parser.add_argument('--data-root', help="use this dataset root instead of the config's "
                                            '(every dataset, GT sampler and metric)')
     parser.add_argument('--cfg-options', nargs='+', action=DictAction,
@@ -36,13 +29,16 @@ def parse_args(argv=None):
     parser.add_argument('--launcher', choices=['none', 'pytorch', 'slurm', 'mpi'],
                         default='none', help='job launcher')
     parser.add_argument('--local_rank', '--local-rank', type=int, default=0)
-    args = parser.parse_args(argv)
+
+
+def finish_args(args):
     if 'LOCAL_RANK' not in os.environ:
         os.environ['LOCAL_RANK'] = str(args.local_rank)
     return args
 
 
-def build_config(args) -> Config:
+def load_config(args) -> Config:
+    """The config with --data-root, --cfg-options, --work-dir and the launcher applied."""
     cfg = Config.fromfile(args.config)
     cfg.launcher = args.launcher
     if args.data_root is not None:
@@ -53,6 +49,25 @@ def build_config(args) -> Config:
         cfg.work_dir = args.work_dir
     elif cfg.get('work_dir', None) is None:
         cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(args.config))[0])
+    use_cpu_collectives(cfg)
+    return cfg
+
+
+def parse_args(argv=None):
+    parser = argparse.ArgumentParser(description='Train an RZDG model')
+    parser.add_argument('config', help='train config file path')
+    parser.add_argument('--work-dir', help='the dir to save logs and models')
+    parser.add_argument('--amp', action='store_true', help='automatic mixed precision (GPU)')
+    parser.add_argument('--auto-scale-lr', action='store_true',
+                        help='scale the learning rate with the total batch size')
+    parser.add_argument('--resume', nargs='?', type=str, const='auto',
+                        help='resume from CKPT, or from the latest checkpoint of the work dir')
+    add_common_args(parser)
+    return finish_args(parser.parse_args(argv))
+
+
+def build_config(args) -> Config:
+    cfg = load_config(args)
     if args.amp:
         import torch
         if not torch.cuda.is_available():
@@ -61,7 +76,6 @@ def build_config(args) -> Config:
         cfg.optim_wrapper.loss_scale = 'dynamic'
     if args.auto_scale_lr:
         cfg.auto_scale_lr = dict(cfg.get('auto_scale_lr', {}), enable=True)
-    use_cpu_collectives(cfg)
     if args.resume == 'auto':
         cfg.resume, cfg.load_from = True, None
     elif args.resume is not None:
