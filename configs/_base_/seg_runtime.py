@@ -1,0 +1,6 @@
+# Runtime shared by the RZDG segmenters: mmseg's default runtime (default scope mmseg, local
+# visualizer, iteration-based logging) plus the rzdg registrations (RZDGSegDataset).
+_base_ = ['mmseg::_base_/default_runtime.py']
+
+default_scope = 'mmseg'
+custom_imports = dict(imports=['rzdg'], allow_failed_imports=False)
