@@ -77,6 +77,29 @@ def test_sim2real_starts_from_the_sim_weights(sim_root, tmp_path):
     want = torch.load(sim_ckpt, map_location='cpu', weights_only=False)['state_dict']
     got = runner.model.state_dict()
     assert all(torch.equal(got[k], want[k]) for k in want)
+    runner.train()                       # and fine-tuning runs from there
+    assert (tmp_path / 'ft' / 'iter_2.pth').is_file()
+
+
+@pytest.mark.parametrize('model', DETECTORS)
+def test_real_and_sim_configs_differ_only_in_data(model):
+    """What trains on the fixture as *_sim trains the same way as *_real and *_sim2real."""
+    from rzdg.utils.config import set_data_root, walk_config
+    real = Config.fromfile(f'configs/{model}_rzdg_real.py')
+    sim = set_data_root(Config.fromfile(f'configs/{model}_rzdg_sim.py'), real.data_root)
+    sim2real = Config.fromfile(f'configs/{model}_rzdg_sim2real.py')
+    assert sim2real.load_from.startswith(f'work_dirs/{model}_rzdg_sim/')
+    for cfg in (real, sim):
+        for node in walk_config(cfg._cfg_dict):
+            node.pop('sample_groups', None)     # GT sampling follows each domain's statistics
+        cfg._cfg_dict.pop('db_sampler', None)
+    assert sim._cfg_dict.to_dict() == real._cfg_dict.to_dict()
+    sim2real._cfg_dict.pop('load_from')
+    real._cfg_dict.pop('load_from')
+    for node in walk_config(sim2real._cfg_dict):
+        node.pop('sample_groups', None)
+    sim2real._cfg_dict.pop('db_sampler', None)
+    assert sim2real._cfg_dict.to_dict() == real._cfg_dict.to_dict()
 
 
 def test_two_process_gloo_training(sim_root, tmp_path):
