@@ -251,6 +251,31 @@ class ENUFrame:
         out[:3, 3] = self.from_wgs84(pose.lat_deg, pose.lon_deg, pose.alt_m)[0]
         return out
 
+    def poses_to_enu(self, poses) -> np.ndarray:
+        """(N, 4, 4) IMU -> ENU transforms of many poses at once; equal to
+        :meth:`pose_to_enu` of each (one pyproj call, numpy for the rotations)."""
+        arr = np.array([p.as_array() for p in poses], dtype=np.float64).reshape(-1, 6)
+        yaw = compass_deg_to_enu_yaw_rad(arr[:, 5])
+        pitch, roll = np.radians(arr[:, 4]), np.radians(arr[:, 3])
+        cy, sy, cp, sp, cr, sr = (np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch),
+                                  np.cos(roll), np.sin(roll))
+        # Rz(yaw) Ry(pitch) Rx(roll), as Pose.imu_to_enu_rotation
+        rot = np.stack([
+            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
+            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
+            np.stack([-sp, cp * sr, cp * cr], -1)], -2)
+        lat, lon = np.radians(arr[:, 0]), np.radians(arr[:, 1])
+        zero = np.zeros_like(lat)
+        here = np.stack([  # columns east, north, up of each pose's local ENU, in ECEF
+            np.stack([-np.sin(lon), -np.sin(lat) * np.cos(lon), np.cos(lat) * np.cos(lon)], -1),
+            np.stack([np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat) * np.sin(lon)], -1),
+            np.stack([zero, np.cos(lat), np.sin(lat)], -1)], 1)
+        origin = _enu_axes_in_ecef(self.origin[0], self.origin[1])
+        out = np.tile(np.eye(4), (len(arr), 1, 1))
+        out[:, :3, :3] = origin.T @ here @ rot
+        out[:, :3, 3] = self.from_wgs84(arr[:, 0], arr[:, 1], arr[:, 2])
+        return out
+
     def pose_rotation_in_frame(self, pose: Pose) -> np.ndarray:
         """Pose rotation is relative to the local ENU at the pose; rotate it into this frame's
         ENU axes (they differ by meridian convergence and curvature away from the origin)."""

@@ -1,0 +1,364 @@
+"""The RZDG geo-localization pipeline: per-frame 3D boxes -> tracker -> one fused position per
+tracklet -> WGS84 -> evaluation against surveyed objects.
+
+:func:`run_geoloc` is the whole thing (``tools/geoloc.py``, the evaluation hook and
+``make demo`` call it); :func:`load_scene`, :func:`localize_scene` and :func:`evaluate` are its
+steps (the benchmark times :func:`localize_scene` alone).  Needs numpy / scipy / filterpy /
+pyproj / shapely only.
+"""
+from __future__ import annotations
+
+import logging
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+from rzdg.datasets.readers import (IGNORE_CLASS, GeoObject, RZDGFormatError, RZDGRoot,
+                                   read_label)
+from rzdg.geo.exact import SceneFrame
+from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, FusionParams, SceneObservations,
+                             fuse_tracklet, observation_enu)
+from rzdg.geo.merge import MergeParams, merge_tracklets
+from rzdg.geo.metrics import evaluate_scene, summarize
+from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
+from rzdg.geo.poses import DEFAULT_HEADING_Q, smooth_poses
+from rzdg.structures.frames import Calibration, Pose
+from rzdg.tracking.config import FRAMES, load_tracker_config
+from rzdg.tracking.tracker import RZDGTracker
+
+logger = logging.getLogger(__name__)
+
+SPLITS = ('train', 'val', 'test', 'all')
+# the best combination measured by tools/benchmark_geo.py (README "Geo-localization")
+DEFAULT_FUSION = 'robust'
+DEFAULT_TRANSFORM = 'exact'
+
+
+# ---------------------------------------------------------------- data
+@dataclass
+class FrameData:
+    """One key frame: its boxes (KITTI camera order ``x y z h w l ry``, bottom centres)."""
+
+    frame_id: str
+    timestamp_s: float
+    calib: Calibration
+    pose: Pose
+    boxes_cam: np.ndarray
+    classes: np.ndarray
+    scores: np.ndarray
+
+
+@dataclass
+class SceneData:
+    """A scene's key frames in time order and its ground truth (None: not surveyed)."""
+
+    scene: str
+    frames: list[FrameData]
+    gt: list[GeoObject] | None = None
+    notes: list[str] = field(default_factory=list)
+
+
+@dataclass
+class GeoPrediction:
+    """One localized object (a fused tracklet)."""
+
+    scene: str
+    track_id: int
+    cls: str
+    lat_deg: float
+    lon_deg: float
+    alt_m: float | None
+    score: float
+    num_observations: int
+    sigma_m: float
+    first_frame: str
+    last_frame: str
+    min_range_m: float
+    matched_gt_id: int | None = None
+    error_m: float | None = None
+
+    def properties(self) -> dict:
+        return {'scene': self.scene, 'track_id': self.track_id, 'class': self.cls,
+                'lat_deg': self.lat_deg, 'lon_deg': self.lon_deg, 'alt_m': self.alt_m,
+                'score': round(self.score, 4), 'num_observations': self.num_observations,
+                'sigma_m': round(self.sigma_m, 4), 'first_frame': self.first_frame,
+                'last_frame': self.last_frame, 'min_range_m': round(self.min_range_m, 2),
+                'matched_gt_id': self.matched_gt_id,
+                'error_m': None if self.error_m is None else round(self.error_m, 4)}
+
+
+def split_frames(root: RZDGRoot, split: str) -> list[str]:
+    """Frame ids of a split (``all``: every ImageSets list there is)."""
+    if split not in SPLITS:
+        raise ValueError(f'unknown split {split!r}; expected one of {SPLITS}')
+    names = ('train', 'val', 'test') if split == 'all' else (split,)
+    ids = []
+    for name in names:
+        path = root.root / 'ImageSets' / f'{name}.txt'
+        if path.is_file():
+            ids += root.split(name)
+        elif split != 'all':
+            raise RZDGFormatError(path, 'missing file')
+    return list(dict.fromkeys(ids))
+
+
+def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None) -> dict[str, list[str]]:
+    """``{scene: key frame ids in time order}``: the split's frames with labels (GT boxes) or a
+    prediction file (``pred_dir``)."""
+    wanted = set()
+    for frame_id in split_frames(root, split):
+        has = (Path(pred_dir) / f'{frame_id}.txt').is_file() if pred_dir else \
+            root.has_labels(frame_id)
+        if has:
+            wanted.add(frame_id)
+    out, placed = {}, set()
+    for scene, seq in root.scenes().items():
+        frames = [f for f in seq.frame_ids if f in wanted]
+        if frames:
+            out[scene] = frames
+            placed.update(frames)
+    if wanted - placed:
+        logger.warning('%d key frames are in no sequences/<scene>.txt and are skipped '
+                       '(e.g. %s)', len(wanted - placed), sorted(wanted - placed)[0])
+    return out
+
+
+def select_ground_truth(root: RZDGRoot, scene: str, frame_ids, all_gt: bool = False):
+    """The scene's surveyed objects seen in at least one of ``frame_ids`` (by ``track_0`` ids),
+    every surveyed object with ``all_gt`` or when no frame has ``track_0``; None if the scene
+    has no ``geo_gt`` file.  Returns (objects, note)."""
+    surveyed = root.geo_gt(scene)
+    if surveyed is None:
+        return None, f'scene {scene}: no geo_gt/{scene}.txt, not evaluated'
+    if all_gt:
+        return surveyed, None
+    seen, any_track = set(), False
+    for frame_id in frame_ids:
+        if not root.path(frame_id, 'track_0').is_file():
+            continue
+        any_track = True
+        n = len(root.labels(frame_id)) if root.has_labels(frame_id) else None
+        seen.update(int(i) for i in root.track_ids(frame_id, n) if i >= 0)
+    if not any_track:
+        return surveyed, (f'scene {scene}: no track_0 files, evaluating against all '
+                          f'{len(surveyed)} surveyed objects')
+    return [g for g in surveyed if g.object_id in seen], None
+
+
+def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None = None,
+                heading_q: float = 0.0) -> dict:
+    """``{frame id: Pose}`` of the key frames, with simulated GNSS/INS noise if asked, headings
+    smoothed (``heading_q > 0``, :mod:`rzdg.geo.poses`) over every frame of the sequence."""
+    seq = root.scenes()[scene]
+    ids = list(seq.frame_ids) if heading_q > 0 else list(frame_ids)
+    poses = [root.pose(f) for f in ids]
+    if noise is not None and noise.affects_poses:
+        poses = [noisy_pose(p, noise, f) for p, f in zip(poses, ids)]
+    if heading_q > 0:
+        poses = smooth_poses(poses, seq.timestamps_s, heading_q)
+    return dict(zip(ids, poses))
+
+
+def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
+               noise: NoiseConfig | None = None, all_gt: bool = False,
+               heading_q: float = 0.0) -> SceneData:
+    """Read a scene's key frames: calib, pose, boxes (labels, or ``<pred_dir>/<frame>.txt``
+    with scores), with optional simulated noise and heading smoothing, and its ground truth."""
+    seq = root.scenes()[scene]
+    stamp = dict(zip(seq.frame_ids, seq.timestamps_s))
+    poses = scene_poses(root, scene, frame_ids, noise, heading_q)
+    frames = []
+    for frame_id in frame_ids:
+        if pred_dir:
+            objs = read_label(Path(pred_dir) / f'{frame_id}.txt', with_score=True)
+        else:
+            objs = root.labels(frame_id)
+        objs = [o for o in objs if o.cls != IGNORE_CLASS]
+        boxes = np.array([o.box_cam for o in objs]).reshape(-1, 7)
+        classes = np.array([o.cls for o in objs], dtype=object)
+        scores = np.array([1.0 if o.score is None else o.score for o in objs])
+        if noise is not None and noise.affects_boxes:
+            boxes, classes, scores, _ = noisy_detections(boxes, classes, noise, frame_id)
+        frames.append(FrameData(frame_id, float(stamp[frame_id]), root.calib(frame_id),
+                                poses[frame_id], boxes, classes, scores))
+    gt, note = select_ground_truth(root, scene, frame_ids, all_gt)
+    return SceneData(scene, frames, gt, [note] if note else [])
+
+
+# ---------------------------------------------------------------- localization
+def _scene_boxes(scene: SceneData, geo: SceneFrame, world: bool):
+    """All detections of a scene, flattened: frame index, camera-rect bottom centre, tracking
+    boxes ``(x, y, z, l, w, h, yaw)`` (LiDAR frame of their frame, or scene ENU), ranges."""
+    counts = [len(f.boxes_cam) for f in scene.frames]
+    frame_idx = np.repeat(np.arange(len(counts)), counts)
+    cam = np.vstack([f.boxes_cam for f in scene.frames]) if sum(counts) else np.zeros((0, 7))
+    if world:
+        mats = geo.rect_to_enu[frame_idx]
+    else:
+        # camera-rect -> LiDAR of each frame: rect_to_enu minus the pose part
+        mats = (np.linalg.inv(geo.lidar_to_enu) @ geo.rect_to_enu)[frame_idx]
+    rot, trans = mats[:, :3, :3], mats[:, :3, 3]
+    centre = np.einsum('kij,kj->ki', rot, cam[:, :3]) + trans
+    # box heading (length axis) in camera-rect is (cos ry, 0, -sin ry)
+    heading = np.stack([np.cos(cam[:, 6]), np.zeros(len(cam)), -np.sin(cam[:, 6])], axis=1)
+    heading = np.einsum('kij,kj->ki', rot, heading)
+    yaw = np.arctan2(heading[:, 1], heading[:, 0])
+    boxes = np.column_stack([centre, cam[:, 5], cam[:, 4], cam[:, 3], yaw])
+    ranges = np.hypot(cam[:, 0], cam[:, 2])
+    return frame_idx, cam[:, :3], boxes, ranges
+
+
+def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
+                   fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
+                   frame: str | None = None,
+                   fusion_params: FusionParams = FusionParams()) -> list[GeoPrediction]:
+    """Track a scene's boxes, fuse every tracklet and place it in WGS84."""
+    if fusion not in FUSIONS:
+        raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')
+    if transform not in TRANSFORMS:
+        raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
+    cfg = load_tracker_config(tracker_cfg)
+    frame = frame or cfg.get('frame', 'sensor')
+    if frame not in FRAMES:
+        raise ValueError(f'unknown tracking frame {frame!r}; expected one of {FRAMES}')
+    if not scene.frames:
+        return []
+    geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
+    frame_idx, rect, boxes, ranges = _scene_boxes(scene, geo, frame == 'world')
+    classes = np.concatenate([f.classes for f in scene.frames]) if len(boxes) else \
+        np.zeros(0, dtype=object)
+    scores = np.concatenate([f.scores for f in scene.frames]) if len(boxes) else np.zeros(0)
+    tracker = RZDGTracker.from_config({**cfg, 'frame': frame})
+    starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
+    for i, fr in enumerate(scene.frames):
+        sl = slice(starts[i], starts[i + 1])
+        tracker.step(boxes[sl], classes[sl], scores[sl], det_ids=np.arange(sl.start, sl.stop),
+                     ranges=ranges[sl], timestamp=fr.timestamp_s)
+    tracklets = tracker.finish()
+    if not tracklets:
+        return []
+    obs = SceneObservations(frame_idx, rect, observation_enu(geo, frame_idx, rect, transform),
+                            ranges, scores)
+
+    def fuse(t):
+        return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, fusion_params)
+
+    fused = [fuse(t) for t in tracklets]
+    merge = MergeParams.from_dict(cfg.get('merge'))
+    if merge is not None:
+        tracklets, fused = merge_tracklets(tracklets, fused, fuse, merge, len(scene.frames))
+    lat, lon, alt = geo.to_wgs84(np.array([p for p, _ in fused]))
+    out = []
+    for t, (_, sigma), la, lo, h in zip(tracklets, fused, lat, lon, alt):
+        fidx = frame_idx[t.det_ids]
+        out.append(GeoPrediction(
+            scene.scene, int(t.track_id), t.cls, float(la), float(lo),
+            None if transform != 'exact' else float(h), float(np.mean(t.scores)), len(t),
+            sigma, scene.frames[fidx[0]].frame_id, scene.frames[fidx[-1]].frame_id,
+            float(ranges[t.det_ids].min())))
+    return out
+
+
+# ---------------------------------------------------------------- evaluation
+def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
+             matcher: str = 'hungarian', class_agnostic: bool = False) -> dict:
+    """``{scene: [GeoPrediction]}`` vs ``{scene: [GeoObject]}`` (scenes without ground truth
+    are left out) -> metrics; also fills each prediction's ``matched_gt_id`` / ``error_m``."""
+    per_scene = {}
+    for scene, gts in ground_truth.items():
+        if gts is None:
+            continue
+        preds = predictions.get(scene, [])
+        matches = evaluate_scene(preds, gts, threshold_m, matcher, class_agnostic)
+        for p, g, d in matches:
+            preds[p].matched_gt_id, preds[p].error_m = gts[g].object_id, d
+        per_scene[scene] = (preds, gts, matches)
+    return summarize(per_scene, threshold_m)
+
+
+def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
+               fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
+               frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
+               all_gt: bool = False, noise=None, matcher: str = 'hungarian',
+               class_agnostic: bool = False, fusion_params: FusionParams = FusionParams(),
+               heading_q: float = DEFAULT_HEADING_Q, out=None, geojson=None,
+               plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
+               progress: bool = True) -> dict:
+    """Geo-localize a split of a dataset and evaluate it.
+
+    ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
+    predictions ``<pred_dir>/<frame>.txt``; ``noise`` (spec string, dict or
+    :class:`NoiseConfig`) perturbs them.  ``tracker_cfg``: a config path or dict (default:
+    :data:`rzdg.tracking.config.DEFAULT_TRACKER`), ``frame`` overrides its tracking frame.
+    ``heading_q`` smooths the GNSS/INS headings (:mod:`rzdg.geo.poses`; 0: raw, as the
+    paper).
+    Writes ``out`` (JSON), ``geojson`` and ``plot`` (PNG) atomically when given and returns
+    the results dict (``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
+    ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects``, ...).
+    """
+    from tqdm import tqdm
+
+    if pred_dir is not None:
+        boxes = 'pred'
+    if boxes not in ('gt', 'pred'):
+        raise ValueError(f"boxes must be 'gt' or 'pred', got {boxes!r}")
+    if boxes == 'pred' and pred_dir is None:
+        raise ValueError("boxes='pred' needs pred_dir")
+    if pred_dir is not None and not Path(pred_dir).is_dir():
+        raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
+    noise_cfg = NoiseConfig.parse(noise)
+    cfg = load_tracker_config(tracker_cfg)
+    frame = frame or cfg.get('frame', 'sensor')
+    data = RZDGRoot(root)
+    scenes = scene_key_frames(data, split, pred_dir)
+    if not scenes:
+        logger.warning('no key frames with %s in split %r of %s', 'predictions' if pred_dir
+                       else 'labels', split, root)
+    predictions, ground_truth, trajectories, num_frames = {}, {}, {}, 0
+    for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
+                                 disable=not progress):
+        data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
+                                heading_q)
+        for note in data_scene.notes:
+            logger.info(note)
+        num_frames += len(frame_ids)
+        predictions[scene] = localize_scene(data_scene, cfg, fusion, transform, frame,
+                                            fusion_params)
+        ground_truth[scene] = data_scene.gt
+        trajectories[scene] = np.array([[f.pose.lat_deg, f.pose.lon_deg]
+                                        for f in data_scene.frames])
+    results = evaluate(predictions, ground_truth, threshold_m, matcher, class_agnostic)
+    all_preds = [p for s in sorted(predictions) for p in predictions[s]]
+    results.update(
+        num_scenes=len(scenes), num_evaluated_scenes=len(results['per_scene']),
+        num_frames=num_frames, num_predictions=len(all_preds),
+        num_gt=sum(len(g) for g in ground_truth.values() if g is not None),
+        settings=dict(data=str(root), split=split, boxes=boxes,
+                      pred_dir=None if pred_dir is None else str(pred_dir), fusion=fusion,
+                      transform=transform, frame=frame, tracker=cfg, matcher=matcher,
+                      class_agnostic=class_agnostic, all_gt=all_gt,
+                      noise=None if noise_cfg is None else noise_cfg.as_dict(),
+                      heading_q=heading_q,
+                      fusion_params=asdict(fusion_params)),
+        objects=[p.properties() for p in all_preds])
+    _write_outputs(results, all_preds, ground_truth, trajectories, out, geojson, plot,
+                   zone_link_m, zone_buffer_m, threshold_m)
+    return results
+
+
+def _write_outputs(results, preds, ground_truth, trajectories, out, geojson, plot, link_m,
+                   buffer_m, threshold_m):
+    from rzdg.utils.io import atomic_dump_json
+    if out:
+        atomic_dump_json(out, results)
+    if geojson or plot:
+        from rzdg.geo.zones import build_zones, to_geojson
+        zones = build_zones(preds, link_m, buffer_m)
+    if geojson:
+        gt = {s: g for s, g in ground_truth.items() if g is not None}
+        atomic_dump_json(geojson, to_geojson(preds, zones, gt))
+    if plot:
+        from rzdg.geo.plot import plot_map
+        plot_map(plot, preds, ground_truth, zones, trajectories, threshold_m,
+                 title=f"F1@{threshold_m:g}m = {results['f1']:.3f}")

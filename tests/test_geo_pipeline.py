@@ -1,0 +1,325 @@
+"""Geo-localization pipeline: fusion definitions, merging, zones, noise, ground-truth selection,
+end-to-end closure on synthetic scenes, the CLI and its outputs."""
+import importlib.util
+import json
+import logging
+import shutil
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rzdg.datasets.readers import RZDGRoot, format_label
+from rzdg.geo.exact import SceneFrame, cam_to_wgs84
+from rzdg.geo.fusion import SceneObservations, circular_mean_deg, fuse_tracklet, mean_pose
+from rzdg.geo.merge import MergeParams, merge_tracklets
+from rzdg.geo.metrics import haversine_m
+from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
+from rzdg.geo.paper import paper_cam_to_latlon
+from rzdg.geo.pipeline import GeoPrediction, run_geoloc
+from rzdg.geo.poses import heading_noise_rad, smooth_poses
+from rzdg.geo.synth import SynthConfig, synth_calibration, write_synthetic_dataset
+from rzdg.geo.zones import build_zones, cluster_single_linkage, to_geojson
+from rzdg.structures.frames import ENUFrame, Pose
+from rzdg.tracking.config import DEFAULT_TRACKER
+from rzdg.tracking.tracker import Tracklet
+
+REPO = Path(__file__).resolve().parents[1]
+ORIGINS = [(48.7665, 11.4258), (-33.8688, 151.2093), (10.0, 179.9996)]
+
+
+@pytest.fixture(scope='module')
+def dataset(tmp_path_factory):
+    """Three noise-free scenes (Ingolstadt, Sydney, on the antimeridian), 2 Hz key frames."""
+    root = tmp_path_factory.mktemp('geo') / 'synth'
+    cfg = SynthConfig(num_scenes=3, frames_per_scene=14, key_every=2, frame_dt_s=0.1,
+                      origins=ORIGINS, splits=('train', 'val', 'val'), seed=5)
+    return root, write_synthetic_dataset(root, cfg)
+
+
+def one_hit_tracker():
+    cfg = json.loads(json.dumps(DEFAULT_TRACKER))
+    for c in cfg['classes'].values():
+        c['min_hits'] = 1
+    return cfg
+
+
+# ------------------------------------------------------------------ fusion definitions
+def _scene(headings=(359.0, 1.0, 3.0)):
+    poses = [Pose(48.0 + 1e-5 * k, 11.0 + 2e-5 * k, 400.0, 0.0, 0.0, h)
+             for k, h in enumerate(headings)]
+    return SceneFrame(poses, synth_calibration()), poses
+
+
+def test_lf_and_wa_are_the_papers_definitions():
+    scene, poses = _scene()
+    rect = np.array([[-4.0, 1.5, 30.0], [-4.2, 1.5, 22.0], [-3.9, 1.5, 14.0]])
+    frames = np.arange(3)
+    for transform in ('paper', 'exact'):
+        from rzdg.geo.fusion import observation_enu
+        obs = SceneObservations(frames, rect, observation_enu(scene, frames, rect, transform),
+                                np.hypot(rect[:, 0], rect[:, 2]), np.ones(3))
+        lf, _ = fuse_tracklet([0, 1, 2], obs, scene, 'lf', transform)
+        wa, _ = fuse_tracklet([0, 1, 2], obs, scene, 'wa', transform)
+        (lat_lf,), (lon_lf,), _ = scene.to_wgs84(lf)
+        (lat_wa,), (lon_wa,), _ = scene.to_wgs84(wa)
+        mean_x, mean_z = rect[:, 0].mean(), rect[:, 2].mean()
+        lat_m = np.mean([p.lat_deg for p in poses])
+        lon_m = np.mean([p.lon_deg for p in poses])
+        if transform == 'paper':
+            # LF: the last frame's position with the last frame's GNSS/INS
+            ref_lf = paper_cam_to_latlon(rect[2, 0], rect[2, 2], poses[2].lat_deg,
+                                         poses[2].lon_deg, poses[2].yaw_deg)
+            # WA: the tracklet's mean position with its frames' mean GNSS/INS data; the
+            # heading mean of 359, 1, 3 is 1 degree (a naive mean would say 121)
+            ref_wa = paper_cam_to_latlon(mean_x, mean_z, lat_m, lon_m, 1.0)
+        else:
+            ref = cam_to_wgs84(rect[2:], synth_calibration(), poses[2])
+            ref_lf = (ref[0][0], ref[1][0])
+            mp = Pose(lat_m, lon_m, 400.0, 0.0, 0.0, 1.0)
+            ref = cam_to_wgs84([[mean_x, 1.5, mean_z]], synth_calibration(), mp)
+            ref_wa = (ref[0][0], ref[1][0])
+        assert haversine_m(lat_lf, lon_lf, *ref_lf) < 1e-3
+        assert haversine_m(lat_wa, lon_wa, *ref_wa) < 5e-3
+
+
+def test_no_naive_means_of_headings_or_longitudes():
+    assert circular_mean_deg([350.0, 10.0]) == pytest.approx(0.0, abs=1e-9) or \
+        circular_mean_deg([350.0, 10.0]) == pytest.approx(360.0, abs=1e-9)
+    assert circular_mean_deg([90.0, 180.0]) == pytest.approx(135.0)
+    poses = [Pose(-12.0, 179.99999, 0.0, 0.0, 0.0, 90.0),
+             Pose(-12.0, -179.99999, 0.0, 0.0, 0.0, 90.0)]
+    mp = mean_pose(SceneFrame(poses, synth_calibration()), [0, 1])
+    assert abs(abs(mp.lon_deg) - 180.0) < 1e-6  # on the antimeridian, not at 0
+    assert mp.lat_deg == pytest.approx(-12.0, abs=1e-7)
+
+
+def test_weighted_fusions_trust_near_and_resist_outliers():
+    scene, _ = _scene((10.0, 10.0, 10.0))
+    enu = np.array([[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.1, 0.0, 0.0]])
+    obs = SceneObservations(np.arange(3), np.zeros((3, 3)), enu, np.array([5.0, 60.0, 6.0]),
+                            np.ones(3))
+    mean, _ = fuse_tracklet([0, 1, 2], obs, scene, 'mean')
+    wmean, sigma = fuse_tracklet([0, 1, 2], obs, scene, 'wmean')
+    nearest, _ = fuse_tracklet([0, 1, 2], obs, scene, 'nearest')
+    assert mean[0] == pytest.approx(1.1 / 3)
+    assert wmean[0] < 0.1 and nearest[0] == 0.0 and 0 < sigma < 1
+    # a far-off outlier among near observations: robust ignores it, wmean is pulled
+    enu = np.array([[0.0, 0, 0], [0.05, 0, 0], [-0.05, 0, 0], [3.0, 0, 0]])
+    obs = SceneObservations(np.zeros(4, int), np.zeros((4, 3)), enu, np.full(4, 10.0),
+                            np.ones(4))
+    assert abs(fuse_tracklet(range(4), obs, scene, 'robust')[0][0]) < 0.1
+    assert fuse_tracklet(range(4), obs, scene, 'wmean')[0][0] > 0.5
+
+
+def test_merge_joins_split_tracklets_of_one_object_only():
+    def trk(tid, cls, steps):
+        return Tracklet(tid, cls, np.array(steps), np.array(steps) + 100 * tid,
+                        np.ones(len(steps)))
+
+    tracklets = [trk(1, 'barrier', [0, 1]), trk(2, 'barrier', [3, 4]),
+                 trk(3, 'barrier', [0, 1, 3]), trk(4, 'road_beacon', [5])]
+    fused = [(np.array([0.0, 0, 0]), 0.1), (np.array([0.3, 0, 0]), 0.1),
+             (np.array([0.5, 0, 0]), 0.1), (np.array([0.2, 0, 0]), 0.1)]
+    out, out_fused = merge_tracklets(tracklets, fused, lambda t: (np.zeros(3), 0.05),
+                                     MergeParams(), num_steps=6)
+    # 1 and 2 never share a frame -> one object; 3 shares frames with both; 4: other class
+    assert sorted((t.track_id, t.steps.tolist()) for t in out) == [
+        (1, [0, 1, 3, 4]), (3, [0, 1, 3]), (4, [5])]
+
+
+def test_heading_smoothing_removes_noise_and_keeps_curves():
+    t = np.arange(0.0, 10.0, 0.1)
+    true_yaw = (350.0 + 4.0 * t + 0.3 * t ** 2) % 360.0  # turning through North
+    rng = np.random.default_rng(0)
+    noisy = [Pose(-45.0, 179.9, 10.0, 0.5, -0.2, (y + rng.normal() * 2.0) % 360.0)
+             for y in true_yaw]
+
+    def rms_err(poses):
+        diff = np.radians(np.array([p.yaw_deg for p in poses]) - true_yaw)
+        return np.degrees(np.sqrt(np.mean(np.angle(np.exp(1j * diff)) ** 2)))
+
+    smooth = smooth_poses(noisy, t)
+    assert rms_err(noisy) > 1.5 and rms_err(smooth) < 0.8
+    assert heading_noise_rad(np.unwrap(np.radians([p.yaw_deg for p in noisy]))) == \
+        pytest.approx(np.radians(2.0), rel=0.3)
+    assert all(0 <= p.yaw_deg < 360 for p in smooth)
+    assert (smooth[5].lat_deg, smooth[5].roll_deg) == (noisy[5].lat_deg, noisy[5].roll_deg)
+    # accurate headings pass almost unchanged, even through the turn
+    exact = [Pose(-45.0, 179.9, 10.0, 0.0, 0.0, y) for y in true_yaw]
+    assert rms_err(smooth_poses(exact, t)) < 0.01
+    assert smooth_poses(noisy, t, q=0.0) == noisy
+
+
+def test_world_frame_keeps_static_objects_where_sensor_frame_splits_them():
+    """2 Hz key frames at 8 m/s: objects move 4 m per frame in the sensor frame, beyond the
+    paper's 2 m gate; in the world frame they stay put."""
+    from rzdg.tracking import PAPER_TRACKER
+    cfg = SynthConfig(num_scenes=1, frames_per_scene=12, key_every=5, barrier_runs=0,
+                      beacon_spacing_m=12.0, seed=3)
+    with tempfile.TemporaryDirectory() as tmp:
+        write_synthetic_dataset(tmp, cfg)
+        world = run_geoloc(tmp, split='all', progress=False, heading_q=0.0)
+        sensor = run_geoloc(tmp, split='all', tracker_cfg=PAPER_TRACKER, progress=False,
+                            heading_q=0.0)
+    assert world['fp'] == 0 and world['recall'] > 0.8
+    assert sensor['num_predictions'] > 2 * world['num_predictions']  # fragmented tracks
+
+
+def test_frames_without_boxes(dataset, tmp_path):
+    root, _ = dataset
+    empty = tmp_path / 'empty'
+    shutil.copytree(root, empty)
+    for label in (empty / 'training' / 'label_0').glob('*.txt'):
+        label.write_text('')
+    for track in (empty / 'training' / 'track_0').glob('*.txt'):
+        track.write_text('')
+    res = run_geoloc(empty, split='all', progress=False)
+    assert res['num_predictions'] == 0 and res['num_gt'] == 0 and res['f1'] == 0.0
+
+
+# ------------------------------------------------------------------ zones / GeoJSON / noise
+def _pred(scene, lat, lon, tid, cls='barrier'):
+    return GeoPrediction(scene, tid, cls, lat, lon, None, 1.0, 3, 0.1, '0', '1', 5.0)
+
+
+def test_zones_follow_the_layout_not_the_convex_hull():
+    enu = ENUFrame(48.0, 11.0, 0.0)
+    xy = [(x, 0.0) for x in range(0, 40, 4)] + [(36.0, y) for y in range(4, 40, 4)]
+    xy += [(500.0, 500.0), (503.0, 500.0)]  # a second zone far away
+    lat, lon, _ = enu.to_wgs84(np.array([[x, y, 0.0] for x, y in xy]))
+    preds = [_pred('s', la, lo, i) for i, (la, lo) in enumerate(zip(lat, lon))]
+    assert cluster_single_linkage(np.array(xy), 15.0).tolist() == [0] * 19 + [1, 1]
+    zones = build_zones(preds, link_m=15.0, buffer_m=1.0)
+    assert [len(z['members']) for z in zones] == [19, 2]
+    hull_area = 36.0 * 36.0 / 2  # the L's convex hull (a triangle)
+    assert zones[0]['area_m2'] < 0.3 * hull_area
+    assert zones[0]['length_m'] == pytest.approx(72.0, abs=1e-6)
+    gj = to_geojson(preds, zones)
+    kinds = [f['properties']['kind'] for f in gj['features']]
+    assert gj['type'] == 'FeatureCollection' and kinds.count('zone') == 2
+    ring = gj['features'][-2]['geometry']['coordinates'][0]
+    assert ring[0] == ring[-1] and abs(ring[0][1] - 48.0) < 0.01  # lon, lat order
+    json.dumps(gj)
+
+
+def test_noise_is_seeded_per_frame():
+    boxes = np.array([[1.0, 1.6, 10.0, 1, 0.3, 0.3, 0.0], [-3.0, 1.6, 40.0, 1, 0.3, 1.6, 0.5]])
+    cls = ['road_beacon', 'barrier']
+    cfg = NoiseConfig.parse('detector,seed=3')
+    a = noisy_detections(boxes, cls, cfg, '000007')
+    b = noisy_detections(boxes, cls, cfg, '000007')
+    c = noisy_detections(boxes, cls, NoiseConfig.parse('detector,seed=4'), '000007')
+    assert all(np.array_equal(x, y) for x, y in zip(a, b))
+    assert not (len(a[0]) == len(c[0]) and np.allclose(a[0], c[0]))
+    assert noisy_detections(boxes, cls, NoiseConfig(miss_prob=1.0), '1')[0].shape == (0, 7)
+    fp = noisy_detections(boxes[:0], [], NoiseConfig(fp_per_frame=50.0), '1')
+    assert len(fp[0]) > 20 and fp[3].all() and (fp[2] < 0.7).all()
+    pose = Pose(48.0, 11.0, 0.0, 0.0, 0.0, 359.5)
+    noisy = noisy_pose(pose, NoiseConfig.parse('sim_pose'), '5')
+    assert 0 <= noisy.yaw_deg < 360 and noisy.yaw_deg != pose.yaw_deg
+    assert haversine_m(pose.lat_deg, pose.lon_deg, noisy.lat_deg, noisy.lon_deg) < 0.2
+    with pytest.raises(ValueError, match='unknown noise'):
+        NoiseConfig.parse('jitter=0.1')
+
+
+# ------------------------------------------------------------------ end to end
+def test_closure_noise_free(dataset):
+    root, info = dataset
+    res = run_geoloc(root, split='all', progress=False)
+    assert res['fp'] == 0 and res['recall'] >= 0.9
+    assert res['max_error_m'] < 0.01  # noise-free: every found object within 1 cm
+    res = run_geoloc(root, split='all', tracker_cfg=one_hit_tracker(), progress=False)
+    assert (res['fp'], res['fn']) == (0, 0) and res['max_error_m'] < 0.01
+    assert res['num_gt'] == sum(len(s['seen_ids']) for s in info.values())
+    assert set(res['per_scene']) == set(info)
+    # the paper's tracker in the sensor frame at 2 Hz key frames, paper transform: far worse
+    paper = run_geoloc(root, split='all', tracker_cfg=REPO / 'configs/tracker/ab3dmot_paper.py',
+                       fusion='lf', transform='paper', progress=False)
+    assert paper['f1'] < res['f1']
+
+
+def test_splits_and_ground_truth_selection(dataset, tmp_path, caplog):
+    root, info = dataset
+    val = run_geoloc(root, split='val', tracker_cfg=one_hit_tracker(), progress=False)
+    val_scenes = [s for s, v in info.items() if v['split'] == 'val']
+    assert sorted(val['per_scene']) == sorted(val_scenes)
+    full = run_geoloc(root, split='val', tracker_cfg=one_hit_tracker(), all_gt=True,
+                      progress=False)
+    unseen = sum(len(info[s]['object_ids']) - len(info[s]['seen_ids']) for s in val_scenes)
+    assert unseen > 0 and full['fn'] == val['fn'] + unseen
+    copy = tmp_path / 'no_track'
+    shutil.copytree(root, copy)
+    shutil.rmtree(copy / 'training' / 'track_0')
+    with caplog.at_level(logging.INFO, logger='rzdg.geo.pipeline'):
+        res = run_geoloc(copy, split='val', tracker_cfg=one_hit_tracker(), progress=False)
+    assert res['fn'] == full['fn'] and 'no track_0' in caplog.text
+
+
+def test_predictions_folder_gives_the_same_result(dataset, tmp_path):
+    root, _ = dataset
+    data = RZDGRoot(root)
+    pred_dir = tmp_path / 'pred'
+    pred_dir.mkdir()
+    for frame_id in data.split('val'):
+        objs = data.labels(frame_id)
+        for o in objs:
+            o.score = 0.9
+        (pred_dir / f'{frame_id}.txt').write_text(''.join(format_label(o) for o in objs))
+    a = run_geoloc(root, split='val', progress=False)
+    b = run_geoloc(root, split='val', pred_dir=pred_dir, progress=False)
+    assert (a['tp'], a['fp'], a['fn']) == (b['tp'], b['fp'], b['fn'])
+    assert b['settings']['boxes'] == 'pred'
+
+
+def _geoloc_main():
+    spec = importlib.util.spec_from_file_location('geoloc_cli', REPO / 'tools' / 'geoloc.py')
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module.main
+
+
+def test_cli_writes_json_geojson_png(dataset, tmp_path, capsys):
+    root, _ = dataset
+    out = tmp_path / 'out'
+    _geoloc_main()(['--data', str(root), '--split', 'all', '--boxes', 'gt',
+                    '--noise', 'detector+sim_pose', '--out', str(out / 'results.json'),
+                    '--geojson', str(out / 'objects.geojson'), '--plot', str(out / 'map.png'),
+                    '--quiet'])
+    table = capsys.readouterr().out
+    assert 'precision' in table and 'road_beacon' in table
+    res = json.loads((out / 'results.json').read_text())
+    for key in ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'threshold_m',
+                'per_class'):
+        assert key in res
+    assert set(res['per_class']['barrier']) >= {'precision', 'recall', 'f1', 'tp', 'fp', 'fn',
+                                                 'mean_error_m'}
+    assert res['settings']['noise']['pose_heading_std_deg'] == 2.0 and res['f1'] > 0.5
+    gj = json.loads((out / 'objects.geojson').read_text())
+    kinds = {f['properties']['kind'] for f in gj['features']}
+    assert kinds == {'object', 'zone', 'ground_truth'}
+    assert (out / 'map.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    assert not list(out.glob('.*.tmp'))
+
+
+def test_pipeline_needs_no_torch_or_openmmlab(dataset):
+    root, _ = dataset
+    code = (
+        "import sys\n"
+        "class Block:\n"
+        "    def find_spec(self, name, path=None, target=None):\n"
+        "        if name.split('.')[0] in ('torch', 'mmcv', 'mmdet', 'mmengine', 'mmseg'):\n"
+        "            raise ModuleNotFoundError(name)\n"
+        "sys.meta_path.insert(0, Block())\n"
+        "sys.modules['mmdet3d'] = None  # rzdg/__init__ skips the OpenMMLab registration\n"
+        "from rzdg.geo.pipeline import run_geoloc\n"
+        f"r = run_geoloc({str(root)!r}, split='val', progress=False)\n"
+        "assert 'torch' not in sys.modules\n"
+        "print('F1', r['f1'])\n")
+    proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                          cwd=REPO, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert 'F1 ' in proc.stdout

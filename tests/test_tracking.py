@@ -1,0 +1,228 @@
+"""Tracker of the geo pipeline: Kalman motion model, association, life cycle, configs."""
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from rzdg.tracking import (DEFAULT_TRACKER, PAPER_TRACKER, ConstantVelocityKF, KFParams,
+                           RZDGTracker, cost_matrix, iou_3d, load_tracker_config, match)
+
+REPO = Path(__file__).resolve().parents[1]
+
+
+def box(x, y=0.0, z=0.0, l=1.0, w=1.0, h=1.0, yaw=0.0):
+    return [x, y, z, l, w, h, yaw]
+
+
+def tracker(min_hits=1, max_age=1, gate=2.0, metric='dist_3d', early_output=False, **kw):
+    cls = dict(metric=metric, gate=gate, matcher='hungarian', min_hits=min_hits,
+               max_age=max_age, **kw)
+    return RZDGTracker(classes={'road_beacon': cls, 'barrier': cls},
+                       early_output=early_output, score_thr=0.2)
+
+
+def run(trk, xs_per_step, cls='road_beacon'):
+    """One object class; each step a list of x positions (None: no detection)."""
+    trk.reset()
+    for xs in xs_per_step:
+        boxes = [box(x) for x in xs]
+        trk.step(boxes, [cls] * len(boxes))
+    return trk.finish()
+
+
+# ------------------------------------------------------------------ motion model
+def test_kf_constant_velocity_learns_motion():
+    kf = ConstantVelocityKF(box(0.0), KFParams())
+    for k in range(1, 15):
+        kf.predict()
+        kf.update(box(1.5 * k))
+    assert kf.velocity[0] == pytest.approx(1.5, abs=0.05)
+    kf.predict()
+    assert kf.box[0] == pytest.approx(1.5 * 15, abs=0.1)
+
+
+def test_kf_diagonal_innovation_inverse_is_exact():
+    """The filter inverts S = HPH' + R as a diagonal matrix; the full inverse agrees."""
+    params = KFParams(meas_std=0.2, meas_std_per_m=0.03, init_vel_std=3.0)
+    fast, full = ConstantVelocityKF(box(1.0), params), ConstantVelocityKF(box(1.0), params)
+    full.kf.inv = np.linalg.inv
+    rng = np.random.default_rng(0)
+    for k in range(20):
+        z = np.array(box(1.0 + 0.5 * k, 2.0, 0.1, 1.2, 0.4, 1.0, 0.3)) + rng.normal(0, 0.1, 7)
+        for kf in (fast, full):
+            kf.predict(0.1 + 0.01 * k)
+            kf.update(z, range_m=5.0 + k)
+        s = full.kf.S
+        assert np.count_nonzero(s - np.diag(np.diagonal(s))) == 0
+    assert np.allclose(fast.kf.x, full.kf.x) and np.allclose(fast.kf.P, full.kf.P)
+
+
+def test_kf_yaw_flip_is_the_same_box():
+    kf = ConstantVelocityKF(box(0.0, yaw=0.1), KFParams())
+    kf.predict()
+    kf.update(box(0.0, yaw=0.1 + np.pi))  # flipped box: no yaw jump, stays near 0.1
+    assert abs(kf.box[6] - 0.1) < 1e-6
+
+
+def test_kf_range_dependent_noise_trusts_near():
+    params = KFParams(meas_std=0.1, meas_std_per_m=0.05)
+    kf = ConstantVelocityKF(box(0.0), params)
+    r_near, r_far = kf.measurement_noise(5.0), kf.measurement_noise(50.0)
+    assert r_far[0, 0] > 10 * r_near[0, 0]
+    assert r_far[6, 6] == r_near[6, 6]  # yaw noise does not grow with range
+
+
+# ------------------------------------------------------------------ association
+def test_iou_3d_known_values():
+    a = np.array([box(0.0, l=2.0)])
+    assert iou_3d(a, a)[0, 0] == pytest.approx(1.0)
+    assert iou_3d(a, np.array([box(1.0, l=2.0)]))[0, 0] == pytest.approx(1 / 3)
+    square = np.array([box(0.0)])
+    assert iou_3d(square, np.array([box(0.0, yaw=np.pi / 2)]))[0, 0] == pytest.approx(1.0)
+    # separated unit cubes 1 m apart: IoU 0, GIoU = -(3 - 2) / 3
+    far = np.array([box(2.0)])
+    assert iou_3d(square, far)[0, 0] == 0.0
+    assert iou_3d(square, far, generalized=True)[0, 0] == pytest.approx(-1 / 3)
+    # no vertical overlap
+    assert iou_3d(square, np.array([box(0.0, z=1.5)]))[0, 0] == 0.0
+
+
+def test_cost_matrix_dist_and_iou_signs():
+    dets, trks = np.array([box(0.0), box(5.0)]), np.array([box(0.5)])
+    d = cost_matrix('dist_3d', dets, trks)
+    assert d.shape == (2, 1) and d[0, 0] == pytest.approx(0.5) and d[1, 0] == pytest.approx(4.5)
+    c = cost_matrix('iou_3d', dets, trks)
+    assert c[0, 0] == pytest.approx(-1 / 3) and c[1, 0] == 0.0
+    with pytest.raises(ValueError, match='unknown association metric'):
+        cost_matrix('mahalanobis', dets, trks)
+
+
+def test_mahalanobis_cost_scales_with_uncertainty():
+    dets, trks = np.array([box(1.0), box(4.0)]), np.array([box(0.0)])
+    cost = cost_matrix('m_dis', dets, trks, det_var=[0.75, 8.75], trk_var=[[0.25, 0.25, 0.25]])
+    assert cost[0, 0] == pytest.approx(1.0) and cost[1, 0] == pytest.approx(4.0 / 3.0)
+    with pytest.raises(ValueError, match='variances'):
+        cost_matrix('m_dis', dets, trks)
+    # a far detection (large variance) passes a 3-sigma gate that a near one would fail
+    cls = dict(metric='m_dis', gate=3.0, min_hits=1, max_age=1)
+    trk = RZDGTracker(classes={'barrier': cls}, kf=dict(
+        meas_std=0.1, meas_std_per_m=0.05, init_std=0.1, init_vel_std=0.01, process_std=0.01,
+        process_vel_std=0.01))
+    trk.step([box(0.0)], ['barrier'], ranges=[60.0])
+    trk.step([box(4.0)], ['barrier'], ranges=[60.0])
+    assert len(trk.finish()) == 1
+    trk.reset()
+    trk.step([box(0.0)], ['barrier'], ranges=[5.0])
+    trk.step([box(4.0)], ['barrier'], ranges=[5.0])
+    assert len(trk.finish()) == 2
+
+
+def test_hungarian_maximises_matches_where_greedy_does_not():
+    cost = np.array([[0.5, 1.0], [0.6, 9.0]])  # r1 can only take c0
+    m_h, ur, uc = match(cost, 2.0, 'hungarian')
+    assert m_h.tolist() == [[0, 1], [1, 0]] and len(ur) == 0 and len(uc) == 0
+    m_g, ur, uc = match(cost, 2.0, 'greedy')
+    assert m_g.tolist() == [[0, 0]] and ur.tolist() == [1] and uc.tolist() == [1]
+
+
+def test_match_gate_is_inclusive_and_per_row():
+    cost = np.array([[2.0], [2.0000001]])
+    m, ur, _ = match(cost, 2.0)
+    assert m.tolist() == [[0, 0]] and ur.tolist() == [1]
+    m, _, _ = match(np.array([[3.0], [3.0]]), np.array([2.0, 3.5]))
+    assert m.tolist() == [[1, 0]]
+    m, ur, uc = match(np.zeros((0, 3)), 1.0)
+    assert m.shape == (0, 2) and len(ur) == 0 and uc.tolist() == [0, 1, 2]
+
+
+# ------------------------------------------------------------------ life cycle
+def test_birth_needs_min_hits():
+    assert len(run(tracker(min_hits=3), [[0.0], [0.1], [0.2]])) == 1
+    assert run(tracker(min_hits=3), [[0.0], [0.1], [], [], []]) == []
+    # AB3DMOT's start-up rule: seen within the first min_hits frames counts
+    assert len(run(tracker(min_hits=3, early_output=True), [[0.0], [0.1]])) == 1
+
+
+def test_death_after_max_age_misses():
+    seq = [[0.0], [0.0], [], [0.0], [0.0]]
+    assert [len(t) for t in run(tracker(max_age=1), seq)] == [2, 2]
+    assert [len(t) for t in run(tracker(max_age=2), seq)] == [4]
+    assert [len(t) for t in run(tracker(max_age=2), [[0.0], [], [], [0.0]])] == [1, 1]
+
+
+def test_gating_splits_jumps():
+    assert len(run(tracker(gate=2.0), [[0.0], [1.9]])) == 1
+    assert len(run(tracker(gate=2.0), [[0.0], [2.1]])) == 2
+    # a range-dependent gate accepts the jump of a far detection
+    far = tracker(gate=2.0, gate_per_m=0.1)
+    far.step([box(0.0)], ['barrier'], ranges=[50.0])
+    far.step([box(4.0)], ['barrier'], ranges=[50.0])
+    assert len(far.finish()) == 1
+
+
+def test_constant_velocity_tracking_of_a_moving_object():
+    tracks = run(tracker(gate=2.0), [[1.5 * k] for k in range(12)])
+    assert len(tracks) == 1 and len(tracks[0]) == 12
+
+
+def test_two_objects_keep_their_ids_and_classes_are_separate():
+    trk = tracker()
+    for k in range(5):
+        ids = trk.step([box(0.0 + 0.1 * k), box(3.0), box(0.0)],
+                       ['road_beacon', 'road_beacon', 'barrier'])
+        if k == 0:
+            first = ids
+        assert ids.tolist() == first.tolist()
+    out = trk.finish()
+    assert sorted(t.cls for t in out) == ['barrier', 'road_beacon', 'road_beacon']
+    assert len({t.track_id for t in out}) == 3
+
+
+def test_score_threshold_drops_weak_detections():
+    trk = tracker()
+    ids = trk.step([box(0.0), box(5.0)], ['barrier', 'barrier'], scores=[0.19, 0.2])
+    assert ids[0] == -1 and ids[1] > 0
+    assert [t.det_ids.tolist() for t in trk.finish()] == [[1]]
+
+
+def test_tracklet_records_detection_ids_in_time_order():
+    trk = tracker()
+    trk.step([box(0.0)], ['barrier'], det_ids=[10])
+    trk.step([box(0.1)], ['barrier'], det_ids=[11])
+    (t,) = trk.finish()
+    assert t.det_ids.tolist() == [10, 11] and t.steps.tolist() == [0, 1]
+
+
+def test_timestamps_must_increase():
+    trk = RZDGTracker(classes=DEFAULT_TRACKER['classes'], use_timestamps=True)
+    trk.step([box(0.0)], ['barrier'], timestamp=1.0)
+    with pytest.raises(ValueError, match='timestamps must increase'):
+        trk.step([box(0.0)], ['barrier'], timestamp=1.0)
+
+
+def test_unknown_class_and_keys_are_errors():
+    trk = RZDGTracker(classes={'barrier': dict()})
+    with pytest.raises(ValueError, match='no tracker settings'):
+        trk.step([box(0.0)], ['road_beacon'])
+    with pytest.raises(ValueError, match='unknown tracker keys'):
+        RZDGTracker(gate=3)
+    with pytest.raises(ValueError, match='unknown class tracker keys'):
+        RZDGTracker(classes={'barrier': dict(gates=3)})
+
+
+# ------------------------------------------------------------------ configs
+def test_config_files_match_the_builtin_settings():
+    paper = load_tracker_config(REPO / 'configs/tracker/ab3dmot_paper.py')
+    default = load_tracker_config(REPO / 'configs/tracker/rzdg_world.py')
+    assert paper == PAPER_TRACKER and default == DEFAULT_TRACKER
+    assert load_tracker_config(None) == DEFAULT_TRACKER
+    assert paper['classes']['road_beacon']['min_hits'] == 3
+    assert paper['classes']['barrier']['max_age'] == 1
+    RZDGTracker.from_config(paper)
+    RZDGTracker.from_config(default)
+
+
+def test_registered_in_mmengine_when_available():
+    registry = pytest.importorskip('mmengine.registry')
+    built = registry.MODELS.build(dict(PAPER_TRACKER))
+    assert isinstance(built, RZDGTracker) and built.frame == 'sensor'

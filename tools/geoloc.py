@@ -1,0 +1,111 @@
+#!/usr/bin/env python
+"""Geo-localize the objects of an RZDG dataset split and evaluate them against the surveyed
+ground truth (the paper's tracker-based pipeline; CPU only, no torch needed).
+
+    python tools/geoloc.py --data ROOT [--split val] (--boxes gt | --pred DIR)
+        [--fusion robust] [--transform exact] [--frame world] [--config TRACKER_CFG]
+        [--threshold-m 1.0] [--all-gt] [--noise SPEC] --out results.json
+        [--geojson objects.geojson] [--plot map.png]
+
+The paper's own setting: ``--config configs/tracker/ab3dmot_paper.py --fusion lf
+--transform paper --heading-q 0`` (or ``--fusion wa``).
+"""
+from __future__ import annotations
+
+import argparse
+import logging
+import sys
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from rzdg.datasets.readers import RZDGFormatError  # noqa: E402
+from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
+from rzdg.geo.metrics import MATCHERS  # noqa: E402
+from rzdg.geo.pipeline import DEFAULT_FUSION, DEFAULT_TRANSFORM, SPLITS, run_geoloc  # noqa: E402
+from rzdg.geo.poses import DEFAULT_HEADING_Q  # noqa: E402
+from rzdg.tracking.config import FRAMES  # noqa: E402
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0],
+                                formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument('--data', required=True, help='dataset root')
+    p.add_argument('--split', default='val', choices=SPLITS)
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument('--boxes', choices=['gt'], help='use the ground-truth boxes (labels)')
+    src.add_argument('--pred', metavar='DIR',
+                     help='per-frame predictions DIR/<frame>.txt (KITTI columns + score)')
+    p.add_argument('--fusion', default=DEFAULT_FUSION, choices=FUSIONS)
+    p.add_argument('--transform', default=DEFAULT_TRANSFORM, choices=TRANSFORMS)
+    p.add_argument('--frame', choices=FRAMES, help="tracking frame (default: the config's)")
+    p.add_argument('--config', help='tracker config (configs/tracker/*.py); default: the '
+                                    'built-in best (configs/tracker/rzdg_world.py)')
+    p.add_argument('--threshold-m', type=float, default=1.0, help='TP radius (m)')
+    p.add_argument('--all-gt', action='store_true',
+                   help='evaluate against every surveyed object, not only those in the frames')
+    p.add_argument('--noise', help='simulated noise on the boxes / poses: a preset '
+                                   '(detector, sim_pose, detector+sim_pose) and/or key=value '
+                                   'pairs, comma separated (see rzdg/geo/noise.py)')
+    p.add_argument('--heading-q', type=float, default=DEFAULT_HEADING_Q,
+                   help='smooth the GNSS/INS headings with this yaw-acceleration noise '
+                        '(rad^2/s^3, rzdg/geo/poses.py); 0: raw headings, as the paper')
+    p.add_argument('--matcher', default='hungarian', choices=MATCHERS)
+    p.add_argument('--class-agnostic', action='store_true',
+                   help='a prediction may match ground truth of another class')
+    p.add_argument('--out', required=True, help='results JSON')
+    p.add_argument('--geojson', help='predicted objects and zones (GeoJSON)')
+    p.add_argument('--plot', help='PNG map of predictions vs ground truth')
+    p.add_argument('--zone-link-m', type=float, default=15.0,
+                   help='single-linkage distance grouping objects into zones')
+    p.add_argument('--quiet', action='store_true', help='no progress bar')
+    return p.parse_args(argv)
+
+
+def _row(name, r):
+    err = '-' if r['mean_error_m'] is None else f"{r['mean_error_m']:.3f}"
+    med = '-' if r['median_error_m'] is None else f"{r['median_error_m']:.3f}"
+    return (f"{name:24s} {r['precision']:9.3f} {r['recall']:7.3f} {r['f1']:7.3f} "
+            f"{r['tp']:5d} {r['fp']:5d} {r['fn']:5d} {err:>8} {med:>8}")
+
+
+def format_table(results) -> str:
+    s = results['settings']
+    lines = [f"geo-localization of {s['data']} [{s['split']}], boxes={s['boxes']}, "
+             f"fusion={s['fusion']}, transform={s['transform']}, frame={s['frame']}, "
+             f"TP within {results['threshold_m']:g} m",
+             f"{'':24s} {'precision':>9s} {'recall':>7s} {'F1':>7s} {'TP':>5s} {'FP':>5s} "
+             f"{'FN':>5s} {'mean_m':>8s} {'median_m':>8s}",
+             _row('all', results)]
+    lines += [_row(cls, r) for cls, r in results['per_class'].items()]
+    lines += [_row(f'scene {scene}', r) for scene, r in results['per_scene'].items()]
+    lines.append(f"{results['num_predictions']} predictions, {results['num_gt']} ground-truth "
+                 f"objects, {results['num_frames']} key frames in {results['num_scenes']} "
+                 f"scenes ({results['num_evaluated_scenes']} with geo ground truth)")
+    return '\n'.join(lines)
+
+
+def main(argv=None) -> dict:
+    args = parse_args(argv)
+    logging.basicConfig(level=logging.INFO, format='%(levelname)s %(name)s: %(message)s')
+    try:
+        results = _run(args)
+    except (RZDGFormatError, FileNotFoundError, ValueError) as err:
+        raise SystemExit(f'error: {err}') from None
+    print(format_table(results))
+    return results
+
+
+def _run(args) -> dict:
+    return run_geoloc(
+        args.data, split=args.split, boxes='pred' if args.pred else 'gt', pred_dir=args.pred,
+        fusion=args.fusion, transform=args.transform, frame=args.frame,
+        tracker_cfg=args.config, threshold_m=args.threshold_m, all_gt=args.all_gt,
+        noise=args.noise, matcher=args.matcher, class_agnostic=args.class_agnostic,
+        heading_q=args.heading_q,
+        out=args.out, geojson=args.geojson, plot=args.plot, zone_link_m=args.zone_link_m,
+        progress=not args.quiet)
+
+
+if __name__ == '__main__':
+    main()
