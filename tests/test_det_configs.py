@@ -43,14 +43,32 @@ def _train(config, root, work_dir, extra=()):
     return runner, work_dir / 'iter_2.pth'
 
 
+@pytest.fixture(scope='module')
+def sim_checkpoint(sim_root, tmp_path_factory):
+    """model -> a checkpoint of its *_sim config after 2 iterations (trained once per model)."""
+    done = {}
+
+    def get(model):
+        if model not in done:
+            work_dir = tmp_path_factory.mktemp(f'{model}_sim')
+            done[model] = _train(f'configs/{model}_rzdg_sim.py', sim_root, work_dir)[1]
+        return done[model]
+    return get
+
+
 @pytest.mark.parametrize('model', DETECTORS)
-def test_train_two_iterations_then_test(model, sim_root, tmp_path, capsys):
-    _, ckpt = _train(f'configs/{model}_rzdg_sim.py', sim_root, tmp_path / 'train')
+@pytest.mark.parametrize('domain', ['sim', 'real'])
+def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint, tmp_path,
+                                        capsys):
+    config = f'configs/{model}_rzdg_{domain}.py'
+    if domain == 'sim':
+        ckpt = sim_checkpoint(model)
+    else:
+        ckpt = _train(config, sim_root, tmp_path / 'train')[1]
     assert ckpt.is_file()
 
     from tools.test import build_config, parse_args, run_test
-    cfg = build_config(parse_args([f'configs/{model}_rzdg_sim.py', str(ckpt),
-                                   '--work-dir', str(tmp_path / 'test')]))
+    cfg = build_config(parse_args([config, str(ckpt), '--work-dir', str(tmp_path / 'test')]))
     metrics = run_test(shrink_for_cpu(retarget(cfg, sim_root)))
     assert 'RZDG/mAP_3D_AP40_moderate' in metrics and 'RZDG/mAP_BEV_AP11_moderate' in metrics
     assert {'geo/precision', 'geo/recall', 'geo/f1'} <= set(metrics)
@@ -65,10 +83,11 @@ def test_train_two_iterations_then_test(model, sim_root, tmp_path, capsys):
         read_label(tmp_path / 'test' / 'predictions' / f'{frame_id}.txt', with_score=True)
 
 
-def test_sim2real_starts_from_the_sim_weights(sim_root, tmp_path):
-    sim_runner, sim_ckpt = _train('configs/pointpillars_rzdg_sim.py', sim_root, tmp_path / 'sim')
+@pytest.mark.parametrize('model', DETECTORS)
+def test_sim2real_starts_from_the_sim_weights(model, sim_root, sim_checkpoint, tmp_path):
+    sim_ckpt = sim_checkpoint(model)
     from tools.train import build_config, parse_args
-    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim2real.py', '--work-dir',
+    cfg = build_config(parse_args([f'configs/{model}_rzdg_sim2real.py', '--work-dir',
                                    str(tmp_path / 'ft'), '--cfg-options',
                                    f'load_from={sim_ckpt}']))
     cfg = shrink_for_cpu(retarget(cfg, sim_root))
