@@ -116,7 +116,8 @@ def test_truncated_lidar_and_missing_file(sim_root, tmp_path):
         R.read_calib(root_dir / 'training' / 'calib' / '999999.txt')
 
 
-def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys):
+@pytest.mark.parametrize('workers', [1, 2])
+def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys, workers):
     from tools.create_data import main
     root_dir = _copy(sim_root, tmp_path)
     for pkl in root_dir.glob('rzdg_infos_*.pkl'):
@@ -124,7 +125,7 @@ def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys):
     frame = R.read_imageset(root_dir / 'ImageSets' / 'val.txt')[0]
     label = root_dir / 'training' / 'label_0' / f'{frame}.txt'
     label.write_text('Truck 0 0 0 0 0 1 1 1 1 1 1 1 1 0\n')
-    assert main(['--root', str(root_dir)]) == 1
+    assert main(['--root', str(root_dir), '--workers', str(workers)]) == 1
     err = capsys.readouterr().err
     assert f'{label}:1' in err and 'unknown class' in err
     assert (root_dir / 'rzdg_infos_train.pkl').is_file()        # done before the bad split

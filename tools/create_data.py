@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import argparse
 import sys
-from functools import partial
+from functools import lru_cache, partial
 from multiprocessing import Pool
 from pathlib import Path
 
@@ -26,10 +26,17 @@ from rzdg.utils.io import atomic_dump_pickle  # noqa: E402
 SPLITS = ('train', 'val', 'test')
 
 
+@lru_cache(maxsize=4)
+def _root(root_dir: str) -> RZDGRoot:
+    """One index per worker process: sequences and poses are parsed once, not per frame."""
+    return RZDGRoot(root_dir)
+
+
 def _frame_job(frame_id, root_dir, out_dir, with_gt_db):
-    root = RZDGRoot(root_dir)
-    info = build_frame_info(root, frame_id)
-    entries = frame_gt_objects(root, info, Path(out_dir)) if with_gt_db else []
+    root = _root(root_dir)
+    points = root.lidar(frame_id) if root.has_labels(frame_id) else None   # read once
+    info = build_frame_info(root, frame_id, points=points)
+    entries = frame_gt_objects(root, info, Path(out_dir), points) if with_gt_db else []
     return info, entries
 
 

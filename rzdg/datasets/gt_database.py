@@ -17,12 +17,13 @@ from rzdg.utils.io import atomic_write_bytes
 GT_DATABASE_DIR = 'kitti_gt_database'
 
 
-def frame_gt_objects(root: RZDGRoot, info: dict, out_root: Path) -> list[dict]:
-    """Write the object point clouds of one frame; return their dbinfo entries."""
+def frame_gt_objects(root: RZDGRoot, info: dict, out_root: Path, points=None) -> list[dict]:
+    """Write the object point clouds of one frame; return their dbinfo entries.
+    ``points``: the frame's LiDAR scan if the caller has already read it."""
     instances = [inst for inst in info['instances'] if inst['bbox_label_3d'] >= 0]
     if not instances:
         return []
-    points = root.lidar(info['frame_id'])
+    points = root.lidar(info['frame_id']) if points is None else points
     boxes = np.array([inst['bbox_3d_lidar'] for inst in instances])
     inside = points_in_lidar_boxes(points, boxes)
     entries = []

@@ -21,8 +21,10 @@ def _camera_box(obj) -> list:
     return [*map(float, obj.location_rect), float(l), float(h), float(w), float(obj.rotation_y)]
 
 
-def build_frame_info(root: RZDGRoot, frame_id: str, with_labels: bool = True) -> dict:
-    """Info dict of one frame; instances only when ``with_labels`` and a label file exists."""
+def build_frame_info(root: RZDGRoot, frame_id: str, with_labels: bool = True,
+                     points=None) -> dict:
+    """Info dict of one frame; instances only when ``with_labels`` and a label file exists.
+    ``points``: the frame's LiDAR scan if the caller has already read it."""
     top = root.frame_dir(frame_id)
     calib = root.calib(frame_id)
     image_path = root.path(frame_id, 'image_0')
@@ -59,17 +61,18 @@ def build_frame_info(root: RZDGRoot, frame_id: str, with_labels: bool = True) ->
         'cam_instances': {CAM_KEY: []},
     }
     if top == 'training' and with_labels and root.has_labels(frame_id):
-        info['instances'], info['cam_instances'][CAM_KEY] = _instances(root, frame_id, calib)
+        info['instances'], info['cam_instances'][CAM_KEY] = _instances(root, frame_id, calib,
+                                                                       points)
     return info
 
 
-def _instances(root: RZDGRoot, frame_id: str, calib):
+def _instances(root: RZDGRoot, frame_id: str, calib, points=None):
     labels = root.labels(frame_id)
     geo_ids = root.track_ids(frame_id, len(labels))
     if not labels:
         return [], []
     boxes_lidar = cam_boxes_to_lidar(np.stack([o.box_cam for o in labels]), calib)
-    points = root.lidar(frame_id)
+    points = root.lidar(frame_id) if points is None else points
     inside = points_in_lidar_boxes(points, boxes_lidar)
     instances, cam_instances = [], []
     for i, obj in enumerate(labels):

@@ -26,7 +26,11 @@ class RZDGFormatError(ValueError):
     def __init__(self, path, message: str, line_no: int | None = None):
         where = f'{path}' if line_no is None else f'{path}:{line_no}'
         super().__init__(f'{where}: {message}')
-        self.path, self.line_no = str(path), line_no
+        self.path, self.message, self.line_no = str(path), message, line_no
+
+    def __reduce__(self):
+        # picklable with its own arguments, so it crosses worker-process boundaries intact
+        return type(self), (self.path, self.message, self.line_no)
 
 
 def normalize_class(name: str, path='<label>', line_no=None) -> str:
