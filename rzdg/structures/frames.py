@@ -16,19 +16,29 @@ WGS84_GEODETIC_CRS = 'EPSG:4979'
 
 
 # ---------------------------------------------------------------- rotations / rigid transforms
-def rot_x(angle_rad: float) -> np.ndarray:
-    c, s = np.cos(angle_rad), np.sin(angle_rad)
-    return np.array([[1, 0, 0], [0, c, -s], [0, s, c]], dtype=np.float64)
+def _rotation(angle_rad, axis: int) -> np.ndarray:
+    """Right-handed rotation about one axis; an array of angles gives (..., 3, 3)."""
+    angle = np.asarray(angle_rad, dtype=np.float64)
+    c, s = np.cos(angle), np.sin(angle)
+    out = np.zeros(angle.shape + (3, 3))
+    i, j = [k for k in range(3) if k != axis]
+    out[..., axis, axis] = 1.0
+    out[..., i, i], out[..., j, j] = c, c
+    sign = -1.0 if axis == 1 else 1.0     # y: z -> x is the positive sense
+    out[..., i, j], out[..., j, i] = -sign * s, sign * s
+    return out
 
 
-def rot_y(angle_rad: float) -> np.ndarray:
-    c, s = np.cos(angle_rad), np.sin(angle_rad)
-    return np.array([[c, 0, s], [0, 1, 0], [-s, 0, c]], dtype=np.float64)
+def rot_x(angle_rad) -> np.ndarray:
+    return _rotation(angle_rad, 0)
 
 
-def rot_z(angle_rad: float) -> np.ndarray:
-    c, s = np.cos(angle_rad), np.sin(angle_rad)
-    return np.array([[c, -s, 0], [s, c, 0], [0, 0, 1]], dtype=np.float64)
+def rot_y(angle_rad) -> np.ndarray:
+    return _rotation(angle_rad, 1)
+
+
+def rot_z(angle_rad) -> np.ndarray:
+    return _rotation(angle_rad, 2)
 
 
 def to_homogeneous(mat: np.ndarray) -> np.ndarray:
@@ -202,8 +212,13 @@ class Pose:
     @property
     def imu_to_enu_rotation(self) -> np.ndarray:
         """IMU -> ENU rotation Rz(yaw_enu) Ry(pitch) Rx(roll) (KITTI oxts conventions)."""
-        return (rot_z(compass_deg_to_enu_yaw_rad(self.yaw_deg)) @ rot_y(np.radians(self.pitch_deg))
-                @ rot_x(np.radians(self.roll_deg)))
+        return imu_to_enu_rotations(self.roll_deg, self.pitch_deg, self.yaw_deg)
+
+
+def imu_to_enu_rotations(roll_deg, pitch_deg, yaw_deg) -> np.ndarray:
+    """Rz(yaw_enu) Ry(pitch) Rx(roll) of oxts attitudes; arrays give (N, 3, 3)."""
+    return (rot_z(compass_deg_to_enu_yaw_rad(yaw_deg)) @ rot_y(np.radians(pitch_deg))
+            @ rot_x(np.radians(roll_deg)))
 
 
 @lru_cache(maxsize=64)
@@ -255,21 +270,8 @@ class ENUFrame:
         """(N, 4, 4) IMU -> ENU transforms of many poses at once; equal to
         :meth:`pose_to_enu` of each (one pyproj call, numpy for the rotations)."""
         arr = np.array([p.as_array() for p in poses], dtype=np.float64).reshape(-1, 6)
-        yaw = compass_deg_to_enu_yaw_rad(arr[:, 5])
-        pitch, roll = np.radians(arr[:, 4]), np.radians(arr[:, 3])
-        cy, sy, cp, sp, cr, sr = (np.cos(yaw), np.sin(yaw), np.cos(pitch), np.sin(pitch),
-                                  np.cos(roll), np.sin(roll))
-        # Rz(yaw) Ry(pitch) Rx(roll), as Pose.imu_to_enu_rotation
-        rot = np.stack([
-            np.stack([cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr], -1),
-            np.stack([sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr], -1),
-            np.stack([-sp, cp * sr, cp * cr], -1)], -2)
-        lat, lon = np.radians(arr[:, 0]), np.radians(arr[:, 1])
-        zero = np.zeros_like(lat)
-        here = np.stack([  # columns east, north, up of each pose's local ENU, in ECEF
-            np.stack([-np.sin(lon), -np.sin(lat) * np.cos(lon), np.cos(lat) * np.cos(lon)], -1),
-            np.stack([np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat) * np.sin(lon)], -1),
-            np.stack([zero, np.cos(lat), np.sin(lat)], -1)], 1)
+        rot = imu_to_enu_rotations(arr[:, 3], arr[:, 4], arr[:, 5])
+        here = _enu_axes_in_ecef(arr[:, 0], arr[:, 1])
         origin = _enu_axes_in_ecef(self.origin[0], self.origin[1])
         out = np.tile(np.eye(4), (len(arr), 1, 1))
         out[:, :3, :3] = origin.T @ here @ rot
@@ -294,13 +296,14 @@ class ENUFrame:
                     float(np.degrees(pitch_rad)), float(enu_yaw_rad_to_compass_deg(yaw_enu_rad)))
 
 
-def _enu_axes_in_ecef(lat_deg: float, lon_deg: float) -> np.ndarray:
-    """Columns: east, north, up unit vectors of the local ENU at (lat, lon), in ECEF."""
-    lat, lon = np.radians(lat_deg), np.radians(lon_deg)
-    east = [-np.sin(lon), np.cos(lon), 0.0]
-    north = [-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)]
-    up = [np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)]
-    return np.column_stack([east, north, up])
+def _enu_axes_in_ecef(lat_deg, lon_deg) -> np.ndarray:
+    """Columns: east, north, up unit vectors of the local ENU at (lat, lon), in ECEF; arrays
+    of positions give (N, 3, 3)."""
+    lat, lon = np.radians(np.asarray(lat_deg, float)), np.radians(np.asarray(lon_deg, float))
+    east = np.stack([-np.sin(lon), np.cos(lon), np.zeros_like(lon)], -1)
+    north = np.stack([-np.sin(lat) * np.cos(lon), -np.sin(lat) * np.sin(lon), np.cos(lat)], -1)
+    up = np.stack([np.cos(lat) * np.cos(lon), np.cos(lat) * np.sin(lon), np.sin(lat)], -1)
+    return np.stack([east, north, up], -1)
 
 
 def rotation_to_rpy(rot: np.ndarray) -> tuple[float, float, float]:
