@@ -17,6 +17,7 @@ def test_readers_and_class_mapping(sim_root):
         labels = root.labels(frame_id)
         assert labels and {o.cls for o in labels} <= {'road_beacon', 'barrier'}
         assert root.lidar(frame_id).dtype == np.float32 and root.lidar(frame_id).shape[1] == 4
+        assert root.image_size(frame_id) == root.image(frame_id).shape[:2]
         assert root.scene_of(frame_id) is not None
         ids = root.track_ids(frame_id, len(labels))
         assert ids is not None and len(ids) == len(labels)

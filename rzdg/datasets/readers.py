@@ -224,6 +224,20 @@ def read_image(path) -> np.ndarray:
     return img[..., ::-1].copy()
 
 
+def read_image_size(path) -> tuple[int, int]:
+    """(height, width) of an image from its header, without decoding the pixels."""
+    from PIL import Image, UnidentifiedImageError
+    path = Path(path)
+    if not path.is_file():
+        raise RZDGFormatError(path, 'missing file')
+    try:
+        with Image.open(path) as img:
+            width, height = img.size
+    except UnidentifiedImageError:
+        raise RZDGFormatError(path, 'not a readable image') from None
+    return height, width
+
+
 def read_mask(path) -> np.ndarray:
     """Read ``mask_0/<frame>.png`` -> HxW uint8 class indices (0, 1, 2 or 255)."""
     import cv2
@@ -350,11 +364,16 @@ class RZDGRoot:
             raise RZDGFormatError(self.root, 'dataset root does not exist')
         self._scenes = None
         self._scene_poses = {}
+        self._frame_dirs = {}
 
     # ---- paths
     def frame_dir(self, frame_id: str) -> str:
+        """'training' or 'testing' (looked up once per frame: every accessor asks)."""
+        if frame_id in self._frame_dirs:
+            return self._frame_dirs[frame_id]
         for top in ('training', 'testing'):
             if (self.root / top / 'calib' / f'{frame_id}.txt').is_file():
+                self._frame_dirs[frame_id] = top
                 return top
         raise RZDGFormatError(self.root / 'training' / 'calib' / f'{frame_id}.txt',
                               f'missing file (frame {frame_id} in neither training/ nor testing/)')
@@ -383,6 +402,9 @@ class RZDGRoot:
 
     def image(self, frame_id):
         return read_image(self.path(frame_id, 'image_0'))
+
+    def image_size(self, frame_id) -> tuple[int, int]:
+        return read_image_size(self.path(frame_id, 'image_0'))
 
     def mask(self, frame_id):
         return read_mask(self.path(frame_id, 'mask_0'))
