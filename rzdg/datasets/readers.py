@@ -44,16 +44,17 @@ def normalize_class(name: str, path='<label>', line_no=None) -> str:
                                 f'{IGNORE_CLASS!r})', line_no)
 
 
-def _lines(path):
-    """(line_no, fields) of the non-empty, non-comment lines of a text file."""
+def _fields(path, comments: bool = True):
+    """(line_no, fields) of the non-empty lines of a text file; lines starting with '#' are
+    skipped when ``comments``."""
     path = Path(path)
     if not path.is_file():
         raise RZDGFormatError(path, 'missing file')
     with open(path, encoding='ascii', errors='replace') as f:
         for line_no, line in enumerate(f, 1):
-            text = line.strip()
-            if text and not text.startswith('#'):
-                yield line_no, text.split()
+            fields = line.split()
+            if fields and not (comments and fields[0].startswith('#')):
+                yield line_no, fields
 
 
 def _floats(fields, path, line_no, what='value'):
@@ -70,7 +71,7 @@ def _floats(fields, path, line_no, what='value'):
 def read_calib(path) -> Calibration:
     """Read ``calib/<frame>.txt`` (P0, R0_rect, Tr_velo_to_cam, Tr_imu_to_velo)."""
     mats, sizes = {}, {'R0_rect': 9}
-    for line_no, fields in _lines(path):
+    for line_no, fields in _fields(path):
         key = fields[0].rstrip(':')
         values = _floats(fields[1:], path, line_no, f'entry of {key}')
         want = sizes.get(key, 12)
@@ -132,28 +133,21 @@ class LabelObject:
 def read_label(path, with_score: bool | None = None) -> list[LabelObject]:
     """Read a KITTI label (15 columns) or prediction (16 columns, with score) file."""
     objects = []
-    path = Path(path)
-    if not path.is_file():
-        raise RZDGFormatError(path, 'missing file')
-    with open(path, encoding='ascii', errors='replace') as f:
-        for line_no, line in enumerate(f, 1):
-            fields = line.split()
-            if not fields:
-                continue
-            allowed = {True: (16,), False: (15,), None: (15, 16)}[with_score]
-            if len(fields) not in allowed:
-                raise RZDGFormatError(path, f'{len(fields)} columns, expected '
-                                            f'{" or ".join(map(str, allowed))}', line_no)
-            # class names may not contain spaces in KITTI files; 'Road beacon' arrives as 2 fields
-            cls = normalize_class(fields[0], path, line_no)
-            v = _floats(fields[1:], path, line_no)
-            if v[1] != int(v[1]) or not 0 <= v[1] <= 3:
-                raise RZDGFormatError(path, f'occluded must be 0..3, got {fields[2]}', line_no)
-            objects.append(LabelObject(
-                cls=cls, truncated=v[0], occluded=int(v[1]), alpha=v[2],
-                bbox2d=np.array(v[3:7]), dims_hwl=np.array(v[7:10]),
-                location_rect=np.array(v[10:13]), rotation_y=v[13],
-                score=v[14] if len(v) == 15 else None, line_no=line_no))
+    allowed = {True: (16,), False: (15,), None: (15, 16)}[with_score]
+    for line_no, fields in _fields(path, comments=False):
+        if len(fields) not in allowed:
+            raise RZDGFormatError(path, f'{len(fields)} columns, expected '
+                                        f'{" or ".join(map(str, allowed))}', line_no)
+        # KITTI class names have no spaces ('Road_beacon'): a space adds a column
+        cls = normalize_class(fields[0], path, line_no)
+        v = _floats(fields[1:], path, line_no)
+        if v[1] != int(v[1]) or not 0 <= v[1] <= 3:
+            raise RZDGFormatError(path, f'occluded must be 0..3, got {fields[2]}', line_no)
+        objects.append(LabelObject(
+            cls=cls, truncated=v[0], occluded=int(v[1]), alpha=v[2],
+            bbox2d=np.array(v[3:7]), dims_hwl=np.array(v[7:10]),
+            location_rect=np.array(v[10:13]), rotation_y=v[13],
+            score=v[14] if len(v) == 15 else None, line_no=line_no))
     return objects
 
 
@@ -180,7 +174,7 @@ def kitti_difficulty(obj: LabelObject) -> int:
 def read_track_ids(path, num_labels: int | None = None) -> np.ndarray:
     """Read ``track_0/<frame>.txt``: one geo object id per label line (-1 = not surveyed)."""
     ids = []
-    for line_no, fields in _lines(path):
+    for line_no, fields in _fields(path):
         if len(fields) != 1 or not re.fullmatch(r'-?\d+', fields[0]):
             raise RZDGFormatError(path, f'expected one integer, got {" ".join(fields)!r}',
                                   line_no)
@@ -266,7 +260,7 @@ def _pose(fields, path, line_no) -> Pose:
 
 def read_poses(path) -> list[Pose]:
     """Read an oxts file: one ``lat lon alt roll pitch yaw`` line per frame (degrees)."""
-    return [_pose(fields, path, line_no) for line_no, fields in _lines(path)]
+    return [_pose(fields, path, line_no) for line_no, fields in _fields(path)]
 
 
 def read_pose(path) -> Pose:
@@ -298,7 +292,7 @@ def read_sequence(path) -> Sequence:
     if not _SCENE_NAME.match(scene):
         raise RZDGFormatError(path, f'invalid scene name {scene!r}')
     frames, stamps = [], []
-    for line_no, fields in _lines(path):
+    for line_no, fields in _fields(path):
         if len(fields) != 2:
             raise RZDGFormatError(path, f'{len(fields)} columns, expected 2 '
                                         '(frame_id timestamp_s)', line_no)
@@ -326,7 +320,7 @@ class GeoObject:
 def read_geo_gt(path) -> list[GeoObject]:
     """Read ``geo_gt/<scene>.txt`` (``object_id class lat lon [alt]``)."""
     objects, seen = [], set()
-    for line_no, fields in _lines(path):
+    for line_no, fields in _fields(path):
         if len(fields) not in (4, 5):
             raise RZDGFormatError(path, f'{len(fields)} columns, expected 4 or 5 '
                                         '(object_id class lat lon [alt])', line_no)
@@ -347,7 +341,7 @@ def read_geo_gt(path) -> list[GeoObject]:
 def read_imageset(path) -> list[str]:
     """Read ``ImageSets/<split>.txt``: one frame id per line."""
     ids = []
-    for line_no, fields in _lines(path):
+    for line_no, fields in _fields(path):
         if len(fields) != 1:
             raise RZDGFormatError(path, 'expected one frame id per line', line_no)
         ids.append(fields[0])
