@@ -64,8 +64,7 @@ def true_trajectory(layout, n_frames: int, dt_s: float) -> np.ndarray:
     behind, _ = layout.road.point(s - eps, layout.ego_offset(s - eps))
     yaw = np.arctan2(ahead[:, 1] - behind[:, 1], ahead[:, 0] - behind[:, 0])
     out = np.repeat(np.eye(4)[None], n_frames, axis=0)
-    for k in range(n_frames):
-        out[k, :3, :3] = rot_z(yaw[k])
+    out[:, :3, :3] = rot_z(yaw)
     out[:, 0, 3], out[:, 1, 3], out[:, 2, 3] = xy[:, 0], xy[:, 1], IMU_HEIGHT_M
     return out
 
