@@ -10,7 +10,7 @@ REQS := requirements/build.txt requirements/torch.txt requirements/mmcv.txt \
 # mmcv's C++ build: 2 jobs fit the 2-core / 24 GiB machines this project targets.
 MAX_JOBS ?= 2
 
-.PHONY: setup test demo clean-venv
+.PHONY: setup test demo learn clean-venv
 
 setup: $(STAMP)
 
@@ -37,6 +37,12 @@ test: setup
 
 demo: setup
 	$(PY) tools/demo.py --out work_dirs/demo
+
+# The learning benchmark (README "Results"): fresh RZDG-Sim, CPU recipes within their budgets.
+LEARN_MODELS ?= pointpillars
+learn: setup
+	$(PY) tools/benchmark_learning.py --models $(LEARN_MODELS) --out work_dirs/learning \
+		--results benchmarks/results/learning.json
 
 clean-venv:
 	rm -rf $(VENV)

@@ -74,3 +74,55 @@ def shrink_for_cpu(cfg):
     if 'voxel_layer' in cfg.model.get('data_preprocessor', {}):
         shrink_lidar_grid(cfg)
     return shrink_images(cfg)
+
+
+AUGMENTATIONS = ('ObjectSample', 'RandomFlip3D', 'GlobalRotScaleTrans', 'RandomShiftScale',
+                 'RandomResize', 'RandomCrop', 'RandomFlip', 'PhotoMetricDistortion',
+                 'PointShuffle')
+
+
+def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: float = None):
+    """Train on ``split`` without augmentation and evaluate on the same frames: the model must
+    reproduce its own labels. ``bn_momentum`` lets BN running statistics converge within a
+    short run (a BN of momentum 0.01 needs ~500 steps before eval mode matches train mode)."""
+    retarget(cfg, root, iterations)
+    for name in ('train_dataloader', 'val_dataloader', 'test_dataloader'):
+        dataset = cfg[name].dataset
+        if name == 'train_dataloader':
+            # one long epoch: mmengine's iteration loop sleeps 2 s at every epoch end
+            cfg[name].dataset = dict(type='RepeatDataset', times=iterations * 2,
+                                     dataset=dataset.get('dataset', dataset))
+            dataset = cfg[name].dataset
+        while 'dataset' in dataset:           # RepeatDataset
+            dataset = dataset['dataset']
+        if 'pipeline' in dataset and name == 'train_dataloader':
+            dataset.pipeline = [s for s in dataset.pipeline if s['type'] not in AUGMENTATIONS]
+        if str(dataset.get('ann_file', '')).endswith('.pkl'):
+            dataset.ann_file = f'rzdg_infos_{split}.pkl'
+        if name == 'train_dataloader':
+            cfg[name].sampler = dict(type='DefaultSampler', shuffle=False)
+    for key in ('val_evaluator', 'test_evaluator'):
+        metrics = cfg[key] if isinstance(cfg[key], list) else [cfg[key]]
+        for metric in metrics:
+            if str(metric.get('ann_file', '')).endswith('_val.pkl'):
+                metric['ann_file'] = metric['ann_file'][:-len('val.pkl')] + f'{split}.pkl'
+    if bn_momentum is not None:
+        set_bn_momentum(cfg.model, bn_momentum)
+    return cfg
+
+
+# the LiDAR modules whose BN comes from a class default (momentum 0.01), not from the config
+_DEFAULT_BN = {'voxel_encoder': 'BN1d', 'pts_voxel_encoder': 'BN1d', 'backbone': 'BN',
+               'neck': 'BN', 'pts_backbone': 'BN', 'pts_neck': 'BN'}
+
+
+def set_bn_momentum(model_cfg, momentum: float):
+    """Every BN of the model, configured or defaulted, with this running-statistics momentum."""
+    for key, bn_type in _DEFAULT_BN.items():
+        node = model_cfg.get(key)
+        if node is not None and 'norm_cfg' not in node and node.get('type') in (
+                'PillarFeatureNet', 'SECOND', 'SECONDFPN', 'DynamicVFE'):
+            node['norm_cfg'] = dict(type=bn_type, eps=1e-3, momentum=momentum)
+    for node in walk_config(model_cfg):
+        if node.get('type') in ('BN', 'BN1d', 'BN2d', 'SyncBN'):
+            node['momentum'] = momentum

@@ -21,7 +21,7 @@ def _no_url(node):
     return 'http://' not in text and 'https://' not in text
 
 
-@pytest.mark.parametrize('path', CONFIGS)
+@pytest.mark.parametrize('path', CONFIGS + [f'configs/{m}_rzdg_sim_cpu.py' for m in DETECTORS])
 def test_config_builds_without_downloads(path):
     from mmdet3d.registry import MODELS
     from mmengine.registry import DefaultScope

@@ -78,7 +78,7 @@ def test_url_check_catches_mmseg_stock_download():
     assert any('download.openmmlab.com' in s for _, s in _urls(stock))
 
 
-@pytest.mark.parametrize('name', CONFIGS)
+@pytest.mark.parametrize('name', CONFIGS + [f'{m}_rzdg_sim_cpu' for m in MODELS_])
 def test_config_builds_offline(name):
     cfg = _cfg(name)
     assert cfg.default_scope == 'mmseg'

@@ -3,8 +3,10 @@
     python tools/dataset_stats.py --root data/rzdg_sim [--split train] [--json out.json]
 
 Prints, per class: box count, size (l, w, h) mean/std — the anchor sizes —, bottom-height mean,
-camera depth mean/std (SMOKE's depth prior), range of box centres in LiDAR x/y/z, and LiDAR
-points per box.
+camera depth mean/std (SMOKE's depth prior), range of box centres in LiDAR x/y/z, LiDAR points
+per box (overall and against range), objects per frame, mask pixels per frame and per object
+(frames with masks), and the share of objects seen face-on (line of sight within 45 deg of the
+panel's normal); then the same figures of the paper's datasets, side by side.
 """
 from __future__ import annotations
 
@@ -22,13 +24,44 @@ from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes  # 
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 
 
+# the paper's datasets (paper.md / the issue tracker): objects and mask pixels per frame
+PAPER_FIGURES = {
+    'real': {'road_beacon': {'objects_per_frame': 2.68, 'mask_px_per_frame': 11600},
+             'barrier': {'objects_per_frame': 6.51, 'mask_px_per_frame': 81000}},
+    'sim (CARLA)': {'road_beacon': {'objects_per_frame': 4.57},
+                    'barrier': {'objects_per_frame': 3.28}},
+}
+RANGE_BINS_M = (0, 10, 20, 30, 50, 100)
+FACE_ON_DEG = 45.0
+
+
+def face_on(boxes_lidar) -> np.ndarray:
+    """Whether the line of sight from the LiDAR is within FACE_ON_DEG of each box's panel
+    normal (the width axis: beacon panels and barrier boards lie along the length axis)."""
+    yaw = boxes_lidar[:, 6]
+    normal = np.stack([-np.sin(yaw), np.cos(yaw)], 1)
+    ray = boxes_lidar[:, :2] / np.linalg.norm(boxes_lidar[:, :2], axis=1, keepdims=True)
+    return np.abs((normal * ray).sum(1)) >= np.cos(np.radians(FACE_ON_DEG))
+
+
 def collect_boxes(root: RZDGRoot, frame_ids) -> dict[str, dict[str, np.ndarray]]:
-    """LiDAR boxes (N, 7) and points-in-box counts (N,) per class over the frames."""
+    """LiDAR boxes (N, 7), points-in-box counts (N,), camera depths and mask pixels per class
+    over the frames."""
     boxes = {c: [] for c in CLASSES}
     counts = {c: [] for c in CLASSES}
     depths = {c: [] for c in CLASSES}
+    pixels = {c: [] for c in CLASSES}          # per frame with a mask: (pixels, objects)
+    seg_frames = set()
+    for name in ('seg_train.txt', 'seg_val.txt'):
+        if (root.root / 'ImageSets' / name).is_file():
+            seg_frames |= set((root.root / 'ImageSets' / name).read_text().split())
     for frame_id in tqdm(frame_ids, desc='frames'):
         labels = [o for o in root.labels(frame_id) if o.cls in CLASSES]
+        if frame_id in seg_frames:
+            mask = root.mask(frame_id)
+            for ci, cls in enumerate(CLASSES):
+                pixels[cls].append((int((mask == ci + 1).sum()),
+                                    sum(o.cls == cls for o in labels)))
         if not labels:
             continue
         lidar_boxes = cam_boxes_to_lidar(np.stack([o.box_cam for o in labels]),
@@ -39,7 +72,8 @@ def collect_boxes(root: RZDGRoot, frame_ids) -> dict[str, dict[str, np.ndarray]]
             counts[obj.cls].append(n)
             depths[obj.cls].append(obj.location_rect[2])
     return {c: {'boxes': np.reshape(boxes[c], (-1, 7)), 'points': np.array(counts[c]),
-                'depths': np.array(depths[c])} for c in CLASSES}
+                'depths': np.array(depths[c]), 'pixels': np.reshape(pixels[c], (-1, 2)),
+                'frames': len(frame_ids)} for c in CLASSES}
 
 
 def summarize(per_class) -> dict:
@@ -61,8 +95,44 @@ def summarize(per_class) -> dict:
             'points_per_box_mean': round(float(n.mean()), 1),
             'points_per_box_median': float(np.median(n)),
             'boxes_without_points': int((n == 0).sum()),
+            'objects_per_frame': round(len(b) / max(1, data['frames']), 2),
+            'face_on_share': round(float(face_on(b).mean()), 3),
+            'points_per_box_median_by_range_m': _by_range(b, n),
         }
+        px = data['pixels']
+        if len(px):
+            stats[cls]['mask_px_per_frame'] = round(float(px[:, 0].mean()), 1)
+            stats[cls]['mask_px_per_object'] = round(float(px[:, 0].sum() / max(1, px[:, 1].sum())),
+                                                     1)
     return stats
+
+
+def _by_range(boxes, points) -> dict:
+    dist = np.linalg.norm(boxes[:, :2], axis=1)
+    out = {}
+    for lo, hi in zip(RANGE_BINS_M[:-1], RANGE_BINS_M[1:]):
+        sel = (dist >= lo) & (dist < hi)
+        if sel.any():
+            out[f'{lo}-{hi}'] = float(np.median(points[sel]))
+    return out
+
+
+def paper_comparison(stats) -> str:
+    """Objects and mask pixels per frame and per object: this dataset next to the paper's."""
+    lines = [f'{"":14s}{"dataset":14s}{"objects/frame":>14s}{"mask px/frame":>15s}'
+             f'{"px/object":>11s}']
+    for cls in CLASSES:
+        ours = stats.get(cls, {})
+        rows = [('this', ours)] + [(name, figs[cls]) for name, figs in PAPER_FIGURES.items()]
+        for name, row in rows:
+            per_obj = row.get('mask_px_per_object')
+            if per_obj is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
+                per_obj = row['mask_px_per_frame'] / row['objects_per_frame']
+            cells = [row.get('objects_per_frame'), row.get('mask_px_per_frame'), per_obj]
+            lines.append(f'{cls:14s}{name:14s}' + ''.join(
+                f'{"-" if v is None else f"{v:,.0f}" if v >= 100 else f"{v:.2f}":>{w}s}'
+                for v, w in zip(cells, (14, 15, 11))))
+    return '\n'.join(lines)
 
 
 def main(argv=None):
@@ -81,6 +151,8 @@ def main(argv=None):
         print(f'{cls}:')
         for key, value in s.items():
             print(f'  {key:24s} {value}')
+    print()
+    print(paper_comparison(stats))
     if args.json:
         atomic_dump_json(args.json, stats)
     return 0

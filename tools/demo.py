@@ -1,18 +1,19 @@
-"""The main job on built-in data (``make demo``): synthetic roadwork zones -> geo-localization.
+"""The main job on built-in data (``make demo``): synthetic roadwork zones -> detection ->
+geo-localization.
 
     python tools/demo.py [--out work_dirs/demo] [--scenes 3] [--frames 80] [--seed 2026]
-        [--config configs/pointpillars_rzdg_sim.py --checkpoint CKPT]
+        [--config CONFIG --checkpoint CKPT | --no-detector]
 
-1. RZDG-Sim writes a small dataset (small sensors, full-size roadwork zones) to ``OUT/data``,
-   with the paper's GNSS/INS noise (20 mm, 2 deg heading).
-2. The tracker-based geo-localization runs on it with the ground-truth boxes and with
-   simulated detector noise (jitter, misses, false positives: ``rzdg/geo/noise.py``), for the
-   fusions LF / WA (the paper) / robust (ours) x the paper's and the exact transform, and
-   prints one table.
-3. The default combination writes ``OUT/results.json``, ``OUT/objects.geojson`` (objects and
+1. RZDG-Sim writes a small dataset (a 64-beam LiDAR as the CPU detector was trained on, a
+   small camera, full-size roadwork zones) to ``OUT/data``, with the paper's GNSS/INS noise
+   (20 mm, 2 deg heading).
+2. The detector (default: the committed CPU PointPillars, checkpoints/, trained by
+   tools/benchmark_learning.py) runs on it through tools/test.py.
+3. The tracker-based geo-localization runs with the ground-truth boxes, with simulated
+   detector noise (``rzdg/geo/noise.py``) and with the detector's predictions, for the fusions
+   LF / WA (the paper) / robust (ours) x the paper's and the exact transform: one table.
+4. The default combination writes ``OUT/results.json``, ``OUT/objects.geojson`` (objects and
    roadwork-zone polygons) and ``OUT/map.png``.
-With ``--checkpoint`` the detector of ``--config`` is run first (tools/test.py on the demo
-data) and its predictions are geo-localized as well.
 """
 from __future__ import annotations
 
@@ -26,6 +27,10 @@ from rzdg.geo.pipeline import DEFAULT_FUSION, DEFAULT_TRANSFORM, run_geoloc  # n
 from rzdg.sim import generate_dataset  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 
+REPO = Path(__file__).resolve().parents[1]
+DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu.py')
+DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
+DEMO_LIDAR = dict(lidar_beams=64, lidar_columns=1024)   # the detector's training LiDAR
 FUSIONS = ('lf', 'wa', DEFAULT_FUSION)
 TRANSFORMS = ('paper', 'exact')
 BOXES = (('GT boxes', None), ('noisy detections', 'detector'))
@@ -37,34 +42,41 @@ def parse_args(argv=None):
     p.add_argument('--scenes', type=int, default=3)
     p.add_argument('--frames', type=int, default=80, help='frames per scene (10 Hz)')
     p.add_argument('--seed', type=int, default=2026)
-    p.add_argument('--config', default='configs/pointpillars_rzdg_sim.py',
-                   help='detector config used with --checkpoint')
-    p.add_argument('--checkpoint', help='trained detector: run it and geo-localize its output')
-    return p.parse_args(argv)
+    p.add_argument('--config', default=DEMO_CONFIG, help='detector config of --checkpoint')
+    p.add_argument('--checkpoint', default=DEMO_CHECKPOINT,
+                   help='trained detector: run it and geo-localize its output')
+    p.add_argument('--no-detector', action='store_true', help='GT boxes and noise only')
+    args = p.parse_args(argv)
+    if args.no_detector:
+        args.checkpoint = None
+    elif not Path(args.checkpoint).is_file():
+        p.error(f'--checkpoint {args.checkpoint}: file not found (or pass --no-detector)')
+    return args
 
 
 def make_data(out: Path, args) -> Path:
     root = out / 'data'
     generate_dataset(root, preset='small', compact=False, scenes=args.scenes,
                      frames=args.frames, seed=args.seed, val_fraction=0.0, overwrite=True,
-                     progress=True)
+                     progress=True, **(DEMO_LIDAR if args.checkpoint else {}))
     return root
 
 
 def table(rows) -> str:
-    head = f'{"boxes":18s} {"fusion":7s} {"transform":9s} {"P":>6s} {"R":>6s} {"F1":>6s} ' \
+    head = f'{"boxes":24s} {"fusion":7s} {"transform":9s} {"P":>6s} {"R":>6s} {"F1":>6s} ' \
            f'{"mean err m":>10s}'
     lines = [head, '-' * len(head)]
     for r in rows:
         err = '-' if r['mean_error_m'] is None else f'{r["mean_error_m"]:.3f}'
-        lines.append(f'{r["boxes"]:18s} {r["fusion"]:7s} {r["transform"]:9s} '
+        lines.append(f'{r["boxes"]:24s} {r["fusion"]:7s} {r["transform"]:9s} '
                      f'{r["precision"]:6.3f} {r["recall"]:6.3f} {r["f1"]:6.3f} {err:>10s}')
     return '\n'.join(lines)
 
 
-def geolocalize_all(root: Path, split: str = 'all', pred_dir=None) -> list[dict]:
+def geolocalize_all(root: Path, split: str = 'all', pred_dir=None,
+                    label: str = 'detector') -> list[dict]:
     rows = []
-    sources = [('detector output', None)] if pred_dir else BOXES
+    sources = [(label, None)] if pred_dir else BOXES
     for label, noise in sources:
         for fusion in FUSIONS:
             for transform in TRANSFORMS:
@@ -99,7 +111,9 @@ def main(argv=None):
     root = make_data(out, args)
     rows = geolocalize_all(root)
     if args.checkpoint:
-        rows += geolocalize_all(root, split='train', pred_dir=run_detector(root, out, args))
+        name = Path(args.config).stem.split('_rzdg')[0]
+        rows += geolocalize_all(root, split='train', pred_dir=run_detector(root, out, args),
+                                label=f'{name} (trained)')
     print('\nGeo-localization on RZDG-Sim demo scenes, precision / recall / F1 at 1 m:')
     print(table(rows))
     best = run_geoloc(root, split='all', fusion=DEFAULT_FUSION, transform=DEFAULT_TRANSFORM,

@@ -93,7 +93,13 @@ def use_cpu_collectives(cfg: Config):
 
 def main(argv=None):
     args = parse_args(argv)
-    runner = Runner.from_cfg(build_config(args))
+    cfg = build_config(args)
+    import torch
+    from rzdg.utils.cpu_guard import gpu_sized_warning
+    warning = gpu_sized_warning(cfg, args.config, torch.cuda.is_available())
+    if warning:
+        print(f'WARNING: {warning}', file=sys.stderr, flush=True)
+    runner = Runner.from_cfg(cfg)
     runner.train()
 
 

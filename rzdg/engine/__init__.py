@@ -1,4 +1,5 @@
 """Hooks shared by the detectors and segmenters (mmengine registry)."""
 from rzdg.engine.inference_time_hook import InferenceTimeHook
+from rzdg.engine.train_budget_hook import TrainBudgetHook
 
-__all__ = ['InferenceTimeHook']
+__all__ = ['InferenceTimeHook', 'TrainBudgetHook']

@@ -73,12 +73,16 @@ class RZDGGeoMetric(BaseMetric):
             logger.info(f'geo-evaluation skipped: split {split!r} of {self.data_root} has no '
                         'sequences with geo ground truth (geo_gt/<scene>.txt)')
             return {}
+        self._non_finite = 0
         with tempfile.TemporaryDirectory(prefix='rzdg_geo_') as tmp:
             pred_dir = Path(self.pred_dir or tmp)
             for r in results:
                 frame_id = frames[r['sample_idx']]
                 text = self._kitti_lines(r, root.calib(frame_id))
                 atomic_write_text(pred_dir / f'{frame_id}.txt', text)
+            if self._non_finite:
+                logger.warning(f'geo-evaluation: {self._non_finite} predicted boxes with '
+                               'non-finite values dropped')
             geo = run_geoloc(self.data_root, split=split, pred_dir=pred_dir,
                              threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
                              **self.geo_options)
@@ -93,7 +97,10 @@ class RZDGGeoMetric(BaseMetric):
 
     def _kitti_lines(self, result: dict, calib) -> str:
         """A frame's predictions as KITTI result lines (camera-rect boxes + score)."""
-        keep = result['scores'] >= self.score_thr
+        # a diverging model can emit inf / NaN boxes; they cannot be localized
+        finite = np.isfinite(result['boxes']).all(axis=1) & np.isfinite(result['scores'])
+        keep = (result['scores'] >= self.score_thr) & finite
+        self._non_finite += int((~finite).sum())
         boxes, scores, labels = (result['boxes'][keep], result['scores'][keep],
                                  result['labels'][keep])
         if result['box_type'] == 'LiDARInstance3DBoxes':

@@ -1,0 +1,1 @@
+"""Benchmarks that need the OpenMMLab stack (tools/benchmark_learning.py)."""

@@ -1,0 +1,162 @@
+"""The learning benchmark's parts: recipes and budgets, data settings, training artefacts
+(budget config, checkpoint, learning curve) and the summary of one model's run."""
+from __future__ import annotations
+
+import json
+import subprocess
+from pathlib import Path
+
+from rzdg.utils.io import atomic_dump_json
+
+# Seeds the CPU recipes and overfit tests were tuned on (0: the overfit fixture; 7: anchor
+# statistics and probe runs). The benchmark refuses them unless told it is a tuning run.
+TUNING_SEEDS = (0, 7)
+
+# RZDG-Sim for the benchmark: 20 scenes x 10 s, key frames at 2.5 Hz (400 train / 100 val),
+# a 64-beam LiDAR (paper 128) and the native 1280x720 camera: KITTI difficulty reads the 2D
+# box heights, so labels stay at native resolution even for LiDAR-only recipes.
+DATA = dict(scenes=20, frames=100, key_every=4, lidar_beams=64, lidar_columns=1024)
+
+MODELS = {
+    'pointpillars': dict(kind='lidar', budget_min=60),
+    'mvxnet': dict(kind='fusion', budget_min=90),
+    'smoke': dict(kind='camera', budget_min=60),
+    'segformer': dict(kind='seg', budget_min=30),
+    'deeplabv3plus': dict(kind='seg', budget_min=45),
+    'swin': dict(kind='seg', budget_min=45),
+}
+for _name, _spec in MODELS.items():
+    _spec['config'] = f'configs/{_name}_rzdg_sim_cpu.py'
+
+TRAIN_DONE = 'train_done.json'
+
+
+def atomic_json(path, obj):
+    atomic_dump_json(path, obj, indent=1, sort_keys=True)
+
+
+def worth_echoing(line: str) -> bool:
+    """Lines of a training / test log the benchmark shows on the console."""
+    if 'Iter(train)' in line:
+        try:
+            done = int(line.split('Iter(train) [')[1].split('/')[0])
+        except (IndexError, ValueError):
+            return False
+        return done % 100 == 0
+    keys = ('Iter(val)', 'Iter(test)', 'AP40@', 'geo-localization', 'TrainBudgetHook',
+            'inference time', 'Traceback', 'Error', 'mIoU', '| road_beacon', '| barrier')
+    return any(k in line for k in keys)
+
+
+def same_data(root: Path, args) -> bool:
+    """Whether ``root`` was generated with this seed, size and the benchmark's settings."""
+    path = Path(root) / 'sim_config.json'
+    if not path.is_file():
+        return False
+    saved = json.loads(path.read_text())
+    want = dict(DATA, seed=args.seed, scenes=args.scenes, frames=args.frames)
+    return all(saved.get(k) == v for k, v in want.items())
+
+
+def write_budget_config(work: Path, config: Path, minutes: float) -> Path:
+    """A config in the work dir: the recipe plus a TrainBudgetHook of ``minutes``."""
+    path = Path(work) / 'config.py'
+    path.write_text(f"_base_ = [{str(Path(config).resolve())!r}]\n"
+                    f"custom_hooks = [dict(type='TrainBudgetHook', minutes={float(minutes)!r})]\n")
+    return path
+
+
+def last_checkpoint(train_dir: Path) -> Path:
+    """The checkpoint mmengine recorded last in ``train_dir``."""
+    record = Path(train_dir) / 'last_checkpoint'
+    if not record.is_file():
+        raise FileNotFoundError(f'{record}: training wrote no checkpoint')
+    return Path(record.read_text().strip())
+
+
+def read_curve(train_dir: Path) -> dict:
+    """Training loss and validation metrics against iterations, from the newest run's
+    ``vis_data/scalars.json`` (mmengine's LocalVisBackend, one JSON record per line)."""
+    runs = sorted(Path(train_dir).glob('*/vis_data/scalars.json'))
+    if not runs:
+        raise FileNotFoundError(f'{train_dir}: no */vis_data/scalars.json')
+    train, val = [], []
+    for line in runs[-1].read_text().splitlines():
+        rec = json.loads(line)
+        if 'loss' in rec:
+            train.append({'iter': rec.get('iter', rec.get('step')), 'loss': rec['loss']})
+        elif any(k.startswith(('RZDG/', 'mIoU', 'geo/')) for k in rec):
+            # a validation follows the training log of its iteration; its own 'step' is the
+            # epoch (0 in iteration loops) unless LoggerHook(log_metric_by_epoch=False)
+            step = max(rec.get('step', 0), train[-1]['iter'] if train else 0)
+            val.append({'iter': step, **{k: v for k, v in rec.items() if k != 'step'}})
+    return {'train': train, 'val': val, 'scalars': str(runs[-1])}
+
+
+def git_commit(repo: Path) -> str:
+    try:
+        out = subprocess.run(['git', 'rev-parse', 'HEAD'], cwd=repo, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no'],
+                               cwd=repo, capture_output=True, text=True).stdout.strip()
+        return out + ('-dirty' if dirty else '')
+    except (OSError, subprocess.CalledProcessError):
+        return 'unknown'
+
+
+def memory_gib() -> float:
+    try:
+        with open('/proc/meminfo') as fh:
+            return int(fh.readline().split()[1]) / 2 ** 20
+    except (OSError, ValueError, IndexError):
+        return float('nan')
+
+
+METRIC_KEYS = {'AP3D': '3D_AP40', 'APBEV': 'BEV_AP40'}
+LEVELS = ('easy', 'moderate', 'hard')
+
+
+def summarise(model: str, metrics: dict, curve: dict, train_min: float) -> dict:
+    """One model's entry of summary.json from tools/test.py's metrics and the learning curve."""
+    out = {'train_minutes': round(train_min, 2),
+           'iterations': curve['train'][-1]['iter'] if curve['train'] else 0,
+           'ms_per_frame': metrics.get('inference_ms_per_frame')}
+    if MODELS[model]['kind'] == 'seg':
+        out['mIoU'] = metrics.get('mIoU')
+        out['mAcc'] = metrics.get('mAcc')
+        out['aAcc'] = metrics.get('aAcc')
+        out['per_class'] = {c: {'IoU': metrics.get(f'IoU.{c}'), 'Acc': metrics.get(f'Acc.{c}')}
+                            for c in ('road_beacon', 'barrier', 'background')}
+        return out
+    for name, key in METRIC_KEYS.items():
+        for level in LEVELS:
+            out[f'{name}_{level}'] = {c: metrics.get(f'RZDG/{c}_{key}_{level}')
+                                      for c in ('road_beacon', 'barrier')}
+    return out
+
+
+def geo_rows(data: Path, pred_dir: Path | None) -> dict:
+    """Geo-localization P / R / F1 at 1 m of the val split: the default pipeline and the
+    paper's last-frame (LF) and weighted-average (WA) fusions; GT boxes when no ``pred_dir``."""
+    from rzdg.geo import run_geoloc
+    rows = {}
+    for name, fusion in (('default', None), ('lf', 'lf'), ('wa', 'wa')):
+        kwargs = dict(split='val', progress=False)
+        if fusion is not None:
+            kwargs['fusion'] = fusion
+        if pred_dir is not None:
+            kwargs['pred_dir'] = pred_dir
+        res = run_geoloc(data, **kwargs)
+        rows[name] = {k: round(float(res[k]), 4) for k in ('precision', 'recall', 'f1')}
+        rows[name]['mean_error_m'] = res.get('mean_error_m')
+    return rows
+
+
+def merge_results(path: Path, summary: dict, meta: dict):
+    """Merge ``summary`` into the committed results JSON: each model's entry carries the run's
+    seed, commit, machine and command, so entries from separate runs stay attributable."""
+    path = Path(path)
+    results = json.loads(path.read_text()) if path.is_file() else {'models': {}}
+    for model, entry in summary.items():
+        results['models'][model] = dict(entry, run=meta)
+    atomic_json(path, results)

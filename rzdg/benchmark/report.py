@@ -1,0 +1,85 @@
+"""The paper's Tables II-IV (RZDG-Sim rows, paper.md) next to the learning benchmark's."""
+from __future__ import annotations
+
+# paper, sim: moderate AP3D / APBEV at IoU 0.5 per class (Table II)
+PAPER_DET = {
+    'smoke': {'AP3D': (0.46, 0.53), 'APBEV': (0.67, 1.55)},
+    'pointpillars': {'AP3D': (95.29, 74.35), 'APBEV': (95.35, 74.20)},
+    'mvxnet': {'AP3D': (97.30, 74.46), 'APBEV': (97.30, 74.46)},
+}
+# paper, sim: IoU / Acc per class and mIoU / mAcc (Table III)
+PAPER_SEG = {
+    'deeplabv3plus': {'barrier': (89.38, 94.29), 'road_beacon': (91.63, 96.06),
+                      'mIoU': 83.52, 'mAcc': 89.21},
+    'swin': {'barrier': (89.84, 94.76), 'road_beacon': (91.85, 96.35),
+             'mIoU': 83.98, 'mAcc': 88.54},
+    'segformer': {'barrier': (77.68, 85.57), 'road_beacon': (85.35, 92.54),
+                  'mIoU': 71.87, 'mAcc': 77.56},
+}
+# paper, sim: geo-localization P / R / F1 at 1 m (Table IV)
+PAPER_GEO = {
+    'gt_boxes': {'wa': (.769, .769, .769), 'lf': (.173, .173, .173)},
+    'smoke': {'wa': (.218, .521, .304), 'lf': (.125, .303, .175)},
+    'pointpillars': {'wa': (.515, .809, .626), 'lf': (.133, .205, .160)},
+    'mvxnet': {'wa': (.615, .745, .665), 'lf': (.162, .211, .180)},
+}
+CLASSES = ('road_beacon', 'barrier')
+
+
+def _f(value, digits=2):
+    return '   -  ' if value is None else f'{value:6.{digits}f}'
+
+
+def table_detection(summary: dict) -> str:
+    lines = ['Table II (RZDG-Sim val): AP@0.5 (AP40) easy / moderate / hard; paper: moderate',
+             f'{"model":13s}{"class":12s}{"metric":7s}{"easy":>7s}{"mod":>7s}{"hard":>7s}'
+             f'{"paper":>8s}']
+    for model in ('smoke', 'pointpillars', 'mvxnet'):
+        if model not in summary:
+            continue
+        for ci, cls in enumerate(CLASSES):
+            for metric in ('AP3D', 'APBEV'):
+                values = [summary[model].get(f'{metric}_{lv}', {}).get(cls)
+                          for lv in ('easy', 'moderate', 'hard')]
+                lines.append(f'{model:13s}{cls:12s}{metric:7s}'
+                             + ''.join(f'{_f(v, 1):>7s}' for v in values)
+                             + f'{PAPER_DET[model][metric][ci]:8.2f}')
+    return '\n'.join(lines)
+
+
+def table_segmentation(summary: dict) -> str:
+    lines = ['Table III (RZDG-Sim val): IoU / Acc (%); paper in brackets']
+    for model in ('deeplabv3plus', 'swin', 'segformer'):
+        if model not in summary:
+            continue
+        ours, paper = summary[model], PAPER_SEG[model]
+        cells = [f'{c} {_f(ours["per_class"][c]["IoU"], 1)} / {_f(ours["per_class"][c]["Acc"], 1)}'
+                 f' ({paper[c][0]:.1f} / {paper[c][1]:.1f})' for c in CLASSES]
+        cells.append(f'mIoU / mAcc {_f(ours.get("mIoU"), 1)} / {_f(ours.get("mAcc"), 1)} '
+                     f'({paper["mIoU"]:.1f} / {paper["mAcc"]:.1f})')
+        lines.append(f'{model:14s}' + '   '.join(cells))
+    return '\n'.join(lines)
+
+
+def table_geo(summary: dict) -> str:
+    lines = ['Table IV (RZDG-Sim val): geo-localization P / R / F1 at 1 m; paper in brackets',
+             f'{"boxes":14s}{"fusion":9s}{"ours":>20s}   {"paper":>18s}']
+    for model in ('gt_boxes', 'smoke', 'pointpillars', 'mvxnet'):
+        geo = summary.get(model, {}).get('geo')
+        if not geo:
+            continue
+        for fusion in ('default', 'lf', 'wa'):
+            row = geo[fusion]
+            ours = f'{row["precision"]:.3f} / {row["recall"]:.3f} / {row["f1"]:.3f}'
+            paper = PAPER_GEO[model].get(fusion)
+            paper = ' / '.join(f'{v:.3f}' for v in paper) if paper else '-'
+            lines.append(f'{model:14s}{fusion:9s}{ours:>20s}   {paper:>18s}')
+    return '\n'.join(lines)
+
+
+def format_tables(summary: dict) -> str:
+    parts = [table_detection(summary), table_segmentation(summary), table_geo(summary)]
+    timing = [f'{m}: {e["iterations"]} iterations in {e["train_minutes"]:.1f} min, '
+              f'{_f(e.get("ms_per_frame"), 1).strip()} ms per frame'
+              for m, e in summary.items() if 'train_minutes' in e]
+    return '\n\n'.join(p for p in parts + ['\n'.join(timing)] if p.strip())

@@ -1,0 +1,63 @@
+"""Say, before a GPU-sized training starts on a machine without CUDA, what its batch would cost
+here (from measured steps, benchmarks/results/cpu_step.json) and which CPU recipe to use."""
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[2]
+CPU_STEP_FILE = REPO / 'benchmarks' / 'results' / 'cpu_step.json'
+
+
+def _linear(rows, key, batch):
+    """``key`` at ``batch`` on the line through the measured (batch, key) rows."""
+    rows = sorted(rows, key=lambda r: r['batch'])
+    if len(rows) == 1:
+        return rows[0][key] * batch / rows[0]['batch']
+    (b0, v0), (b1, v1) = (rows[0]['batch'], rows[0][key]), (rows[-1]['batch'], rows[-1][key])
+    return v0 + (v1 - v0) * (batch - b0) / (b1 - b0)
+
+
+def machine_memory_gib() -> float:
+    try:
+        return os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30
+    except (ValueError, OSError):
+        return float('nan')
+
+
+def cpu_recipe(config_path) -> Path | None:
+    """``configs/<model>_rzdg_sim_cpu.py`` for a ``<model>_rzdg_*`` config, if it exists."""
+    stem = Path(config_path).stem
+    if '_rzdg_' not in stem or stem.endswith('_cpu'):
+        return None
+    candidate = REPO / 'configs' / f'{stem.split("_rzdg_")[0]}_rzdg_sim_cpu.py'
+    return candidate if candidate.is_file() else None
+
+
+def gpu_sized_warning(cfg, config_path, cuda: bool, step_file: Path = CPU_STEP_FILE):
+    """The warning text, or None when CUDA is there or the config is already a CPU recipe."""
+    recipe = cpu_recipe(config_path)
+    if cuda or recipe is None:
+        return None
+    batch = int(cfg.train_dataloader.batch_size)
+    text = [f'{config_path} is a GPU recipe: batch {batch} per process, and this machine has '
+            'no CUDA device.']
+    measured = {}
+    if Path(step_file).is_file():
+        measured = json.loads(Path(step_file).read_text()).get(Path(config_path).name, {})
+    if measured.get('rows'):
+        rows = measured['rows']
+        gib = _linear(rows, 'peak_rss_gib', batch)
+        secs = _linear(rows, 's_per_iter', batch)
+        text.append(f'On this CPU ({measured["machine"]}) batch {batch} needs about {gib:.1f} '
+                    f'GiB and {secs:.0f} s per iteration (measured at batch '
+                    f'{", ".join(str(r["batch"]) for r in rows)}: {step_file.name}); this '
+                    f'machine has {machine_memory_gib():.0f} GiB'
+                    + (', so the kernel would kill it without a message.' if
+                       gib > machine_memory_gib() else '.'))
+    else:
+        text.append('Its CPU cost is not measured (tools/benchmark_cpu_step.py).')
+    text.append(f'Use the CPU recipe instead: python tools/train.py '
+                f'{recipe.relative_to(REPO)}')
+    return '\n  '.join(text)

@@ -1,0 +1,98 @@
+"""Overfit runs for tests/test_overfit.py: a reduced model trained on two labelled frames until
+it reproduces their labels, then evaluated on the same frames with tools/test.py."""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+from mmengine.runner import Runner
+
+from cfg_fixture import overfit, shrink_lidar_grid
+
+
+def overfit_fixture(root: Path) -> Path:
+    """A train scene (and a val scene) of 16 consecutive key frames of RZDG-Sim's compact
+    layout, with the paper's 128 x 2048 LiDAR (every labelled object gets points) and labels
+    at the camera's native 1280x720 (KITTI difficulty reads 2D box heights: at 320x180 nearly
+    every object is ignored).
+
+    Why 16 frames, not 2: KITTI AP40 samples precision at one score threshold per true
+    positive, so with N < 40 moderate objects of a class it cannot exceed N / 40. Seed 0
+    gives 52 moderate beacons and 45 moderate barriers in the train scene."""
+    from rzdg.sim import generate_dataset
+    from tools.create_data import create_infos
+    generate_dataset(root, preset='small', scenes=2, frames=16, seed=0, progress=False,
+                     overwrite=True, image_size=(1280, 720), lidar_beams=128,
+                     lidar_columns=2048)
+    create_infos(root)
+    return root
+
+
+def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce=None,
+                bn_momentum: float | None = 0.1, lr: float | None = None,
+                train: bool = True) -> dict:
+    """Train ``config`` (``reduce(cfg)`` applied) on the fixture's train frames, then test on
+    the same frames; returns tools/test.py's metrics plus ``train_s``. ``train=False`` tests
+    the checkpoint an earlier run left in ``work_dir`` on ``root``."""
+    from tools.test import build_config as test_config, parse_args as test_args, run_test
+    from tools.train import build_config, parse_args
+
+    def prepare(cfg):
+        overfit(cfg, root, iterations, bn_momentum=bn_momentum)
+        if reduce is not None:
+            reduce(cfg)
+        if lr is not None:
+            cfg.optim_wrapper.optimizer.lr = lr
+        return cfg
+
+    train_s = 0.0
+    if train:
+        cfg = prepare(build_config(parse_args([config, '--work-dir', str(work_dir / 'train')])))
+        start = time.perf_counter()
+        Runner.from_cfg(cfg).train()
+        train_s = time.perf_counter() - start
+    ckpt = work_dir / 'train' / f'iter_{iterations}.pth'
+    tcfg = prepare(test_config(test_args([config, str(ckpt), '--work-dir',
+                                          str(work_dir / ('test' if train else 'retest'))])))
+    metrics = run_test(tcfg)
+    return dict(metrics, train_s=train_s)
+
+
+def small_pointpillars(cfg):
+    """PointPillars on the fixture's 0-30.72 m x +-15.36 m with a 16/32/64 backbone."""
+    shrink_lidar_grid(cfg)
+    model = cfg.model
+    model.backbone.out_channels = [16, 32, 64]
+    model.neck.in_channels = [16, 32, 64]
+    model.neck.out_channels = [32, 32, 32]
+    model.bbox_head.in_channels = model.bbox_head.feat_channels = 96
+    return cfg
+
+
+def seg_overfit_frames(root: Path, frames=('000012', '000013')) -> Path:
+    """Two frames of the fixture's train scene near the work zone as ``ImageSets/seg_overfit``
+    (barriers cover 12-22 K pixels there, as in the paper's real frames)."""
+    path = Path(root) / 'ImageSets' / 'seg_overfit.txt'
+    path.write_text(''.join(f'{f}\n' for f in frames))
+    return path
+
+
+def small_segmenter(scale=(640, 360)):
+    """Train and test at ``scale`` (the masks are scored at native size), batch 2 of the two
+    overfit frames, no padding to the recipe's crop."""
+    def reduce(cfg):
+        train = [dict(type='LoadImageFromFile'), dict(type='LoadAnnotations'),
+                 dict(type='Resize', scale=scale, keep_ratio=True), dict(type='PackSegInputs')]
+        test = [dict(type='LoadImageFromFile'), dict(type='Resize', scale=scale, keep_ratio=True),
+                dict(type='LoadAnnotations'), dict(type='PackSegInputs')]
+        for name, pipeline in (('train_dataloader', train), ('val_dataloader', test),
+                               ('test_dataloader', test)):
+            dataset = cfg[name].dataset
+            while 'dataset' in dataset:
+                dataset = dataset['dataset']
+            dataset.update(ann_file='ImageSets/seg_overfit.txt', pipeline=pipeline)
+        cfg.train_dataloader.batch_size = 2
+        cfg.model.data_preprocessor.size = None
+        cfg.model.data_preprocessor.size_divisor = 32
+        return cfg
+    return reduce

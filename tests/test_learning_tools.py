@@ -1,0 +1,126 @@
+"""The learning benchmark's parts that need no training: budget hook, budget config, learning
+curve, tables, the CPU guard of tools/train.py and the CPU recipes' relation to the sim ones."""
+import json
+
+import pytest
+import torch
+from mmengine.config import Config
+
+import rzdg  # noqa: F401  (registers TrainBudgetHook)
+from rzdg.benchmark import learning as lb
+from rzdg.benchmark import report
+from rzdg.utils.cpu_guard import cpu_recipe, gpu_sized_warning
+
+DETECTORS = ('pointpillars', 'smoke', 'mvxnet')
+SEGMENTERS = ('deeplabv3plus', 'swin', 'segformer')
+
+
+def _toy_runner(tmp_path, hooks, max_iters=50):
+    from mmengine.model import BaseModel
+    from mmengine.runner import Runner
+
+    class Toy(BaseModel):
+        def __init__(self):
+            super().__init__()
+            self.w = torch.nn.Parameter(torch.zeros(1))
+
+        def forward(self, inputs, data_samples=None, mode='loss'):
+            return {"loss": ((self.w - inputs.float()) ** 2).mean()}
+
+    return Runner(model=Toy(), work_dir=str(tmp_path),
+                  train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 8, batch_size=2,
+                                        sampler=dict(type='DefaultSampler', shuffle=False),
+                                        collate_fn=dict(type='default_collate')),
+                  optim_wrapper=dict(optimizer=dict(type='SGD', lr=0.1)),
+                  train_cfg=dict(type='IterBasedTrainLoop', max_iters=max_iters),
+                  custom_hooks=hooks,
+                  default_hooks=dict(checkpoint=dict(type='CheckpointHook', interval=1000,
+                                                     by_epoch=False, save_last=True)))
+
+
+def test_train_budget_hook_ends_training_and_saves_the_last_iteration(tmp_path, monkeypatch):
+    import rzdg.engine.train_budget_hook as mod
+    clock = iter(range(0, 10_000, 30))           # every call: 30 s later
+    monkeypatch.setattr(mod.time, 'monotonic', lambda: next(clock))
+    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=2.0)])
+    runner.train()
+    # before_train at t=0, then one check per iteration: 30, 60, 90, 120 s -> iteration 4 last
+    assert runner.iter == 4
+    assert (tmp_path / 'iter_4.pth').is_file()
+    assert runner.message_hub.get_info('train_budget_stopped_at') == 4
+
+
+def test_train_budget_hook_rejects_a_non_positive_budget():
+    from rzdg.engine import TrainBudgetHook
+    with pytest.raises(ValueError, match='minutes'):
+        TrainBudgetHook(0)
+
+
+def test_budget_config_inherits_the_recipe(tmp_path):
+    path = lb.write_budget_config(tmp_path, 'configs/pointpillars_rzdg_sim_cpu.py', 12.5)
+    cfg = Config.fromfile(str(path))
+    assert cfg.custom_hooks == [dict(type='TrainBudgetHook', minutes=12.5)]
+    assert cfg.train_dataloader.batch_size == 4
+
+
+def test_read_curve_splits_train_and_val_records(tmp_path):
+    run = tmp_path / '20261215_000000' / 'vis_data'
+    run.mkdir(parents=True)
+    records = [{'loss': 2.0, 'iter': 20, 'step': 20}, {'loss': 1.0, 'iter': 40, 'step': 40},
+               {'RZDG/barrier_3D_AP40_moderate': 33.0, 'step': 40}]
+    (run / 'scalars.json').write_text(''.join(json.dumps(r) + '\n' for r in records))
+    curve = lb.read_curve(tmp_path)
+    assert [r['loss'] for r in curve['train']] == [2.0, 1.0]
+    assert curve['val'] == [{'iter': 40, 'RZDG/barrier_3D_AP40_moderate': 33.0}]
+
+
+def test_summary_and_tables_carry_the_test_metrics():
+    metrics = {f'RZDG/{c}_{k}_{lv}': float(i) for i, (c, k, lv) in enumerate(
+        (c, k, lv) for c in ('road_beacon', 'barrier') for k in ('3D_AP40', 'BEV_AP40')
+        for lv in ('easy', 'moderate', 'hard'))}
+    metrics['inference_ms_per_frame'] = 80.0
+    curve = {'train': [{'iter': 1500, 'loss': 0.3}], 'val': []}
+    entry = lb.summarise('pointpillars', metrics, curve, 44.0)
+    assert entry['AP3D_moderate'] == {'road_beacon': 1.0, 'barrier': 7.0}
+    assert entry['APBEV_hard'] == {'road_beacon': 5.0, 'barrier': 11.0}
+    assert entry['iterations'] == 1500 and entry['ms_per_frame'] == 80.0
+    entry['geo'] = {k: {'precision': 0.5, 'recall': 0.25, 'f1': 1 / 3} for k in
+                    ('default', 'lf', 'wa')}
+    text = report.format_tables({'pointpillars': entry})
+    assert 'pointpillars road_beacon AP3D       0.0    1.0    2.0   95.29' in text
+    assert '0.500 / 0.250 / 0.333' in text and '0.515 / 0.809 / 0.626' in text
+
+
+def test_cpu_guard_names_batch_memory_time_and_the_cpu_recipe(tmp_path):
+    cfg = Config.fromfile('configs/pointpillars_rzdg_sim.py')
+    step = tmp_path / 'cpu_step.json'
+    step.write_text(json.dumps({'pointpillars_rzdg_sim.py': {
+        'machine': 'x86_64, 2 cores, 24 GiB',
+        'rows': [{'batch': 1, 's_per_iter': 5.0, 'peak_rss_gib': 3.0},
+                 {'batch': 2, 's_per_iter': 9.0, 'peak_rss_gib': 4.0}]}}))
+    text = gpu_sized_warning(cfg, 'configs/pointpillars_rzdg_sim.py', cuda=False,
+                             step_file=step)
+    assert 'batch 24' in text and '26.0 GiB' in text and '97 s per iteration' in text
+    assert 'configs/pointpillars_rzdg_sim_cpu.py' in text
+    assert gpu_sized_warning(cfg, 'configs/pointpillars_rzdg_sim.py', cuda=True) is None
+    cpu = Config.fromfile('configs/pointpillars_rzdg_sim_cpu.py')
+    assert gpu_sized_warning(cpu, 'configs/pointpillars_rzdg_sim_cpu.py', cuda=False) is None
+
+
+@pytest.mark.parametrize('model', DETECTORS + SEGMENTERS)
+def test_every_gpu_recipe_has_a_cpu_recipe_with_the_same_model(model):
+    for domain in ('real', 'sim'):
+        assert cpu_recipe(f'configs/{model}_rzdg_{domain}.py').name == \
+            f'{model}_rzdg_sim_cpu.py'
+    sim = Config.fromfile(f'configs/{model}_rzdg_sim.py')
+    cpu = Config.fromfile(f'configs/{model}_rzdg_sim_cpu.py')
+    assert cpu.model.type == sim.model.type
+    assert cpu.data_root == sim.data_root
+    for key in ('loss_cls', 'loss_bbox', 'loss_dir', 'bbox_coder', 'num_classes'):
+        for head in ('bbox_head', 'pts_bbox_head', 'decode_head'):
+            if head in sim.model and key in sim.model[head]:
+                assert cpu.model[head][key] == sim.model[head][key], (head, key)
+    if 'custom_imports' in sim:
+        assert cpu.custom_imports == sim.custom_imports
+    assert cpu.train_cfg.type == 'IterBasedTrainLoop'
+    assert cpu.train_dataloader.num_workers <= 2      # 2 cores

@@ -1,0 +1,61 @@
+"""Overfit tests: a reduced model trained on a tiny fixture must reproduce that fixture's own
+labels (tests/overfit_lib.py). The cheapest proof that labels, anchors, box coding, yaw, box
+bottoms, class order and image / mask alignment agree end to end through mmengine's loop."""
+import shutil
+
+import pytest
+
+from overfit_lib import (overfit_fixture, run_overfit, seg_overfit_frames, small_pointpillars,
+                         small_segmenter)
+
+MOD_AP3D = 'RZDG/{}_3D_AP40_moderate'
+
+
+@pytest.fixture(scope='module')
+def overfit_root(tmp_path_factory):
+    return overfit_fixture(tmp_path_factory.mktemp('rzdg_overfit'))
+
+
+@pytest.fixture(scope='module')
+def pointpillars_run(overfit_root, tmp_path_factory):
+    work = tmp_path_factory.mktemp('pp_overfit')
+    metrics = run_overfit('configs/pointpillars_rzdg_sim_cpu.py', overfit_root, work,
+                          iterations=PP_ITERS, reduce=small_pointpillars, lr=PP_LR)
+    return metrics, work
+
+
+PP_ITERS, PP_LR = 300, 3e-3
+
+
+def test_pointpillars_reproduces_its_labels(pointpillars_run):
+    metrics, _ = pointpillars_run
+    for cls in ('road_beacon', 'barrier'):
+        assert metrics[MOD_AP3D.format(cls)] >= 90, (cls, metrics[MOD_AP3D.format(cls)])
+
+
+def test_swapped_length_and_width_fail_the_overfit(pointpillars_run, overfit_root, tmp_path):
+    """The same predictions against labels with l and w swapped: barriers (1.6 x 0.3 m) no
+    longer match, so the overfit test catches an l/w or yaw convention error; the nearly
+    square beacons (0.30 x 0.36 m) hide it, as they would in a real training."""
+    from tools.create_data import create_infos
+    _, work = pointpillars_run
+    root = tmp_path / 'swapped'
+    shutil.copytree(overfit_root, root)
+    for label in (root / 'training' / 'label_0').glob('*.txt'):
+        rows = [line.split() for line in label.read_text().splitlines()]
+        for row in rows:            # KITTI columns 8-10: h w l
+            row[9], row[10] = row[10], row[9]
+        label.write_text(''.join(' '.join(r) + '\n' for r in rows))
+    create_infos(root)
+    metrics = run_overfit('configs/pointpillars_rzdg_sim_cpu.py', root, work, iterations=PP_ITERS,
+                          reduce=small_pointpillars, lr=PP_LR, train=False)
+    assert metrics[MOD_AP3D.format('barrier')] < 20
+    assert metrics[MOD_AP3D.format('road_beacon')] >= 50
+
+
+@pytest.mark.parametrize('model,iters,lr', [('segformer', 300, 6e-4)])
+def test_segmenter_reproduces_its_masks(model, iters, lr, overfit_root, tmp_path):
+    seg_overfit_frames(overfit_root)
+    metrics = run_overfit(f'configs/{model}_rzdg_sim_cpu.py', overfit_root, tmp_path, iters,
+                          reduce=small_segmenter(), lr=lr)
+    assert metrics['mIoU'] >= 80, metrics

@@ -1,0 +1,169 @@
+"""Learning benchmark: train the CPU recipes on fresh RZDG-Sim data and compare with the paper.
+
+    python tools/benchmark_learning.py --models pointpillars smoke --seed 2026 --out DIR
+        [--budget-min M] [--data DIR] [--scenes N] [--frames N] [--results JSON]
+
+Generates RZDG-Sim from ``--seed`` (unless ``--data`` names a ready root), runs create_data,
+trains each ``configs/<model>_rzdg_sim_cpu.py`` within its wall-time budget (TrainBudgetHook),
+evaluates the released float16 weights on the val split with tools/test.py and writes
+``DIR/<model>/`` (weights, test/metrics.json, learning_curve.png, predictions.png) and ``DIR/summary.json``; ``--results``
+merges the summary, with machine, commit, seed and wall times, into a committed JSON
+(``make learn``: benchmarks/results/learning.json). Prints the paper's Tables II-IV next to ours.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+from rzdg.benchmark import learning as lb  # noqa: E402
+from rzdg.benchmark import pictures, report  # noqa: E402
+from rzdg.utils.publish import publish_weights  # noqa: E402
+
+# Seeds the CPU recipes were tuned on: results on them are not reported.
+TUNING_SEEDS = lb.TUNING_SEEDS
+DEFAULT_SEED = 2026
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--models', nargs='+', default=['pointpillars'], choices=sorted(lb.MODELS))
+    p.add_argument('--seed', type=int, default=DEFAULT_SEED, help='RZDG-Sim seed (not a tuning '
+                   f'seed: {TUNING_SEEDS})')
+    p.add_argument('--out', type=Path, default=REPO / 'work_dirs' / 'learning')
+    p.add_argument('--budget-min', type=float,
+                   help="training wall time per model (default: each model's budget)")
+    p.add_argument('--data', type=Path, help='use this RZDG root instead of generating one')
+    p.add_argument('--scenes', type=int, default=lb.DATA['scenes'])
+    p.add_argument('--frames', type=int, default=lb.DATA['frames'])
+    p.add_argument('--workers', type=int, default=2)
+    p.add_argument('--results', type=Path,
+                   help='merge the summary into this JSON (machine, commit, seed, times)')
+    p.add_argument('--report', type=Path, metavar='JSON',
+                   help='only print the tables of a summary.json or a results JSON')
+    p.add_argument('--allow-tuning-seed', action='store_true',
+                   help='allow a tuning seed (the results are then not for reporting)')
+    args = p.parse_args(argv)
+    if args.seed in TUNING_SEEDS and not args.allow_tuning_seed:
+        p.error(f'seed {args.seed} was used to tune the recipes; pick another '
+                '(or --allow-tuning-seed for a tuning run)')
+    return args
+
+
+def _run(cmd, log: Path):
+    """Run a tool in its own process (a fresh torch per model), its output teed to ``log``."""
+    print('$', ' '.join(map(str, cmd)), flush=True)
+    env = dict(os.environ, PYTHONUNBUFFERED='1', MPLBACKEND='Agg')
+    with open(log, 'a') as fh:
+        proc = subprocess.Popen(list(map(str, cmd)), cwd=REPO, env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.STDOUT, text=True)
+        for line in proc.stdout:
+            fh.write(line)
+            fh.flush()
+            if lb.worth_echoing(line):
+                print('  ' + line.rstrip(), flush=True)
+        if proc.wait() != 0:
+            raise SystemExit(f'{cmd[1]} failed (exit {proc.returncode}); see {log}')
+
+
+def prepare_data(args) -> Path:
+    if args.data is not None:
+        if not (args.data / 'rzdg_infos_val.pkl').is_file():
+            raise SystemExit(f'{args.data}: no rzdg_infos_val.pkl (run tools/create_data.py)')
+        return args.data
+    root = args.out / f'data_seed{args.seed}'
+    if (root / 'rzdg_infos_val.pkl').is_file() and lb.same_data(root, args):
+        print(f'[data] reusing {root}')
+        return root
+    from rzdg.sim import generate_dataset
+    from tools.create_data import create_infos
+    t0 = time.time()
+    generate_dataset(root, seed=args.seed, scenes=args.scenes, frames=args.frames,
+                     workers=args.workers, overwrite=True,
+                     **{k: v for k, v in lb.DATA.items() if k not in ('scenes', 'frames')})
+    create_infos(root, workers=args.workers)
+    print(f'[data] {root} in {time.time() - t0:.0f} s')
+    return root
+
+
+def train_and_test(model: str, data: Path, args) -> dict:
+    spec = lb.MODELS[model]
+    work = args.out / model
+    work.mkdir(parents=True, exist_ok=True)
+    log = work / 'benchmark.log'
+    budget = args.budget_min or spec['budget_min']
+    config = lb.write_budget_config(work, REPO / spec['config'], budget)
+    done = work / lb.TRAIN_DONE
+    if done.is_file():   # a finished training of this model and data: evaluate it again
+        train_min = json.loads(done.read_text())['train_minutes']
+        print(f'[{model}] reusing the training recorded in {done}')
+    else:
+        t0 = time.time()
+        _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
+              '--data-root', data], log)
+        train_min = (time.time() - t0) / 60
+        lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
+                              'data': str(data)})
+    # the released weights (float16, no optimizer state) are what gets evaluated and reported
+    ckpt = publish_weights(lb.last_checkpoint(work / 'train'),
+                           work / f'{model}_weights_fp16.pth', half=True)
+    _run([sys.executable, 'tools/test.py', config, ckpt, '--work-dir', work / 'test',
+          '--data-root', data], log)
+    metrics = json.loads((work / 'test' / 'metrics.json').read_text())
+    curve = lb.read_curve(work / 'train')
+    title = f'{model} ({spec["config"]}), seed {args.seed}'
+    pictures.plot_curve(curve, work / 'learning_curve.png', title)
+    result = lb.summarise(model, metrics, curve, train_min)
+    preds = work / 'test' / 'predictions'
+    if spec['kind'] == 'seg':
+        pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)
+    else:
+        result['geo'] = lb.geo_rows(data, preds)
+        if spec['kind'] == 'camera':
+            pictures.plot_image_boxes(data, preds, work / 'predictions.png', title)
+        else:
+            pictures.plot_bev(data, preds, work / 'predictions.png', title)
+    result.update(weights=str(ckpt), weights_mb=round(ckpt.stat().st_size / 1e6, 2),
+                  budget_min=budget, config=spec['config'])
+    lb.atomic_json(work / 'result.json', result)
+    return result
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    if args.report is not None:
+        summary = json.loads(args.report.read_text())
+        print(report.format_tables(summary.get('models', summary)))
+        return
+    args.out.mkdir(parents=True, exist_ok=True)
+    data = prepare_data(args)
+    summary_path = args.out / 'summary.json'
+    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
+    for model in args.models:
+        print(f'[{model}] training {lb.MODELS[model]["config"]}', flush=True)
+        summary[model] = train_and_test(model, data, args)
+        lb.atomic_json(summary_path, summary)
+    if 'gt_boxes' not in summary:
+        summary['gt_boxes'] = {'geo': lb.geo_rows(data, None)}
+        lb.atomic_json(summary_path, summary)
+    print(report.format_tables(summary))
+    if args.results is not None:
+        lb.merge_results(args.results, summary, dict(
+            seed=args.seed, scenes=args.scenes, frames=args.frames, data=lb.DATA,
+            machine=f'{platform.machine()}, {os.cpu_count()} cores, {lb.memory_gib():.0f} GiB, '
+                    f'{platform.python_implementation()} {platform.python_version()}',
+            commit=lb.git_commit(REPO), command=' '.join(['python', 'tools/benchmark_learning.py',
+                                                          *sys.argv[1:]])))
+        print(f'[results] {args.results}')
+
+
+if __name__ == '__main__':
+    main()
