@@ -1,12 +1,28 @@
 # SegFormer MiT-B0 on RZDG-Sim, sized for 2 CPU cores (tools/benchmark_learning.py).
 # Model and optimizer are segformer_rzdg_sim.py's; only data size, batch and schedule change.
-_base_ = ['./segformer_rzdg_sim.py', './_base_/datasets/rzdg_seg_sim_cpu.py',
-          './_base_/schedules/seg_cpu_iters.py']
+_base_ = ['./segformer_rzdg_sim.py']
 
-model = dict(data_preprocessor=dict(size={{_base_.crop_size}}))
-# lr 6e-5 x 4 (paper: 6e-5 for 8 images, 160k iterations): 1,200 iterations need a larger step
+crop_size = (256, 512)    # a quarter of the paper's 512x1024 crop area; resize 0.5-2.0 as mmseg's
+test_scale = (640, 360)   # evaluate at half the native frame (masks are scored at native size)
+train_pipeline = [dict(step, crop_size=crop_size) if step['type'] == 'RandomCrop' else step
+                  for step in _base_.train_pipeline]
+test_pipeline = [dict(step, scale=test_scale) if step['type'] == 'Resize' else step
+                 for step in _base_.test_pipeline]
+model = dict(data_preprocessor=dict(size=crop_size))
+# batch 4 (paper 2 per GPU x 4-8 GPUs), 2 loader workers for 2 cores
+train_dataloader = dict(batch_size=4, num_workers=2, dataset=dict(pipeline=train_pipeline))
+val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
+test_dataloader = val_dataloader
+# 1200 iterations (paper 160k), validation and a checkpoint every 400
+max_iters = 1200
+train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=400)
+default_hooks = dict(
+    logger=dict(type='LoggerHook', interval=20, log_metric_by_epoch=False),
+    checkpoint=dict(type='CheckpointHook', by_epoch=False, interval=400, max_keep_ckpts=1,
+                    save_last=True))
+# lr 6e-5 x 4 for the 130x shorter schedule, warm-up 100 iterations (paper 1500)
 optim_wrapper = dict(optimizer=dict(lr=2.4e-4))
 param_scheduler = [
     dict(type='LinearLR', start_factor=1e-3, by_epoch=False, begin=0, end=100),
-    dict(type='PolyLR', eta_min=0.0, power=1.0, by_epoch=False, begin=100, end=1200),
+    dict(type='PolyLR', eta_min=0.0, power=1.0, by_epoch=False, begin=100, end=max_iters),
 ]

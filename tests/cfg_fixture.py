@@ -108,6 +108,7 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
                 metric['ann_file'] = metric['ann_file'][:-len('val.pkl')] + f'{split}.pkl'
     if bn_momentum is not None:
         set_bn_momentum(cfg.model, bn_momentum)
+    cfg.randomness = dict(seed=0)     # a short run's outcome varies with the seed: fix it
     return cfg
 
 

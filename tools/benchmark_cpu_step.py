@@ -87,7 +87,7 @@ def main(argv=None):
         'machine': f'{platform.machine()}, {os.cpu_count()} cores, {memory_gib():.0f} GiB',
         'commit': git_commit(REPO)}
     from rzdg.utils.io import atomic_dump_json
-    atomic_dump_json(args.out, results, indent=1, sort_keys=True)
+    atomic_dump_json(args.out, results, sort_keys=True)
     print(f'wrote {args.out}')
 
 

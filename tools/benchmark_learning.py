@@ -106,12 +106,13 @@ def train_and_test(model: str, data: Path, args) -> dict:
         train_min = json.loads(done.read_text())['train_minutes']
         print(f'[{model}] reusing the training recorded in {done}')
     else:
+        train_commit = lb.git_commit(REPO)
         t0 = time.time()
         _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
               '--data-root', data], log)
         train_min = (time.time() - t0) / 60
         lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
-                              'data': str(data)})
+                              'data': str(data), 'commit': train_commit})
     # the released weights (float16, no optimizer state) are what gets evaluated and reported
     ckpt = publish_weights(lb.last_checkpoint(work / 'train'),
                            work / f'{model}_weights_fp16.pth', half=True)
@@ -132,7 +133,8 @@ def train_and_test(model: str, data: Path, args) -> dict:
         else:
             pictures.plot_bev(data, preds, work / 'predictions.png', title)
     result.update(weights=str(ckpt), weights_mb=round(ckpt.stat().st_size / 1e6, 2),
-                  budget_min=budget, config=spec['config'])
+                  budget_min=budget, config=spec['config'],
+                  train_commit=json.loads(done.read_text()).get('commit', 'unrecorded'))
     lb.atomic_json(work / 'result.json', result)
     return result
 

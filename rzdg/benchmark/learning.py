@@ -32,7 +32,7 @@ TRAIN_DONE = 'train_done.json'
 
 
 def atomic_json(path, obj):
-    atomic_dump_json(path, obj, indent=1, sort_keys=True)
+    atomic_dump_json(path, obj, sort_keys=True)
 
 
 def worth_echoing(line: str) -> bool:

@@ -52,10 +52,13 @@ def plot_curve(curve: dict, path: Path, title: str):
     _save(fig, path)
 
 
-def _val_frames(root: RZDGRoot, count: int) -> list[str]:
+def _val_frames(root: RZDGRoot, count: int, max_depth_m: float = 30.0) -> list[str]:
+    """The ``count`` val frames with the most labelled objects closer than ``max_depth_m``,
+    in frame order."""
     frames = root.split('val')
-    step = max(1, len(frames) // count)
-    return frames[::step][:count]
+    near = [sum(o.location_rect[2] < max_depth_m for o in root.labels(f)) for f in frames]
+    best = sorted(range(len(frames)), key=lambda i: (-near[i], i))[:count]
+    return [frames[i] for i in sorted(best)]
 
 
 def _bev_boxes(ax, labels, calib, style):

@@ -78,7 +78,8 @@ def table_geo(summary: dict) -> str:
 
 
 def format_tables(summary: dict) -> str:
-    parts = [table_detection(summary), table_segmentation(summary), table_geo(summary)]
+    parts = [t for t in (table_detection(summary), table_segmentation(summary),
+                         table_geo(summary)) if '\n' in t]   # header-only tables: no models
     timing = [f'{m}: {e["iterations"]} iterations in {e["train_minutes"]:.1f} min, '
               f'{_f(e.get("ms_per_frame"), 1).strip()} ms per frame'
               for m, e in summary.items() if 'train_minutes' in e]
