@@ -78,8 +78,9 @@ def table_geo(summary: dict) -> str:
 
 
 def format_tables(summary: dict) -> str:
-    parts = [t for t in (table_detection(summary), table_segmentation(summary),
-                         table_geo(summary)) if '\n' in t]   # header-only tables: no models
+    tables = ((table_detection(summary), 2), (table_segmentation(summary), 1),
+              (table_geo(summary), 2))
+    parts = [t for t, header in tables if t.count('\n') >= header]   # skip tables without rows
     timing = [f'{m}: {e["iterations"]} iterations in {e["train_minutes"]:.1f} min, '
               f'{_f(e.get("ms_per_frame"), 1).strip()} ms per frame'
               for m, e in summary.items() if 'train_minutes' in e]
