@@ -1,18 +1,13 @@
 # UperNet Swin-T on RZDG-Sim, sized for 2 CPU cores (tools/benchmark_learning.py).
-# Model and optimizer are swin_rzdg_sim.py's; only data size, batch and schedule change.
-_base_ = ['./swin_rzdg_sim.py']
+# swin_rzdg_sim.py's model, optimizer and runtime bases with the CPU data base
+# (_base_/datasets/rzdg_seg_sim_cpu.py: crop, test size, batch, workers) and a short schedule.
+_base_ = [
+    './_base_/models/upernet_swin_tiny_rzdg.py', './_base_/datasets/rzdg_seg_sim_cpu.py',
+    './_base_/schedules/seg_adamw_poly_160k_swin.py', './_base_/seg_runtime.py'
+]
 
-crop_size = (256, 512)    # a quarter of the paper's 512x1024 crop area; resize 0.5-2.0 as mmseg's
-test_scale = (640, 360)   # evaluate at half the native frame (masks are scored at native size)
-train_pipeline = [dict(step, crop_size=crop_size) if step['type'] == 'RandomCrop' else step
-                  for step in _base_.train_pipeline]
-test_pipeline = [dict(step, scale=test_scale) if step['type'] == 'Resize' else step
-                 for step in _base_.test_pipeline]
-model = dict(data_preprocessor=dict(size=crop_size))
-# batch 4 (paper 2 per GPU x 4-8 GPUs), 2 loader workers for 2 cores
-train_dataloader = dict(batch_size=4, num_workers=2, dataset=dict(pipeline=train_pipeline))
-val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
-test_dataloader = val_dataloader
+# batches are padded to the training crop of the dataset base
+model = dict(data_preprocessor=dict(size={{_base_.crop_size}}))
 # 400 iterations (paper 160k), validation and a checkpoint every 200
 max_iters = 400
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=200)
