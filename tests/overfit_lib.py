@@ -1,5 +1,5 @@
-"""Overfit runs for tests/test_overfit.py: a reduced model trained on two labelled frames until
-it reproduces their labels, then evaluated on the same frames with tools/test.py."""
+"""Overfit runs for tests/test_overfit.py: a reduced model trained on a tiny labelled fixture
+until it reproduces its labels, then evaluated on the same frames with tools/test.py."""
 from __future__ import annotations
 
 import time

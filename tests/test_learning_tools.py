@@ -27,7 +27,8 @@ def _toy_runner(tmp_path, hooks, max_iters=50):
         def forward(self, inputs, data_samples=None, mode='loss'):
             return {"loss": ((self.w - inputs.float()) ** 2).mean()}
 
-    return Runner(model=Toy(), work_dir=str(tmp_path),
+    # the detectors' scope: a Runner leaves its scope current for registry builds after it
+    return Runner(model=Toy(), work_dir=str(tmp_path), default_scope='mmdet3d',
                   train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 8, batch_size=2,
                                         sampler=dict(type='DefaultSampler', shuffle=False),
                                         collate_fn=dict(type='default_collate')),

@@ -12,8 +12,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
-import platform
 import resource
 import subprocess
 import sys
@@ -81,10 +79,10 @@ def main(argv=None):
         rows.append(json.loads(lines[-1][len('RESULT '):]))
         print(rows[-1], flush=True)
     results = json.loads(args.out.read_text()) if args.out.is_file() else {}
-    from rzdg.benchmark.learning import git_commit, memory_gib
+    from rzdg.utils.provenance import git_commit, machine_description
     results[Path(args.config).name] = {
         'rows': rows, 'command': ' '.join(['python', 'tools/benchmark_cpu_step.py', *sys.argv[1:]]),
-        'machine': f'{platform.machine()}, {os.cpu_count()} cores, {memory_gib():.0f} GiB',
+        'machine': machine_description(),
         'commit': git_commit(REPO)}
     from rzdg.utils.io import atomic_dump_json
     atomic_dump_json(args.out, results, sort_keys=True)

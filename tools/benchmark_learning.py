@@ -15,7 +15,6 @@ from __future__ import annotations
 import argparse
 import json
 import os
-import platform
 import subprocess
 import sys
 import time
@@ -26,6 +25,7 @@ sys.path.insert(0, str(REPO))
 
 from rzdg.benchmark import learning as lb  # noqa: E402
 from rzdg.benchmark import pictures, report  # noqa: E402
+from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
 from rzdg.utils.publish import publish_weights  # noqa: E402
 
 # Seeds the CPU recipes were tuned on: results on them are not reported.
@@ -106,7 +106,7 @@ def train_and_test(model: str, data: Path, args) -> dict:
         train_min = json.loads(done.read_text())['train_minutes']
         print(f'[{model}] reusing the training recorded in {done}')
     else:
-        train_commit = lb.git_commit(REPO)
+        train_commit = git_commit(REPO)
         t0 = time.time()
         _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
               '--data-root', data], log)
@@ -160,9 +160,7 @@ def main(argv=None):
     if args.results is not None:
         lb.merge_results(args.results, summary, dict(
             seed=args.seed, scenes=args.scenes, frames=args.frames, data=lb.DATA,
-            machine=f'{platform.machine()}, {os.cpu_count()} cores, {lb.memory_gib():.0f} GiB, '
-                    f'{platform.python_implementation()} {platform.python_version()}',
-            commit=lb.git_commit(REPO), command=' '.join(['python', 'tools/benchmark_learning.py',
+            machine=machine_description(), commit=git_commit(REPO), command=' '.join(['python', 'tools/benchmark_learning.py',
                                                           *sys.argv[1:]])))
         print(f'[results] {args.results}')
 

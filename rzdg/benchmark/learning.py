@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import json
-import subprocess
 from pathlib import Path
 
 from rzdg.utils.io import atomic_dump_json
@@ -91,25 +90,6 @@ def read_curve(train_dir: Path) -> dict:
             step = max(rec.get('step', 0), train[-1]['iter'] if train else 0)
             val.append({'iter': step, **{k: v for k, v in rec.items() if k != 'step'}})
     return {'train': train, 'val': val, 'scalars': str(runs[-1])}
-
-
-def git_commit(repo: Path) -> str:
-    try:
-        out = subprocess.run(['git', 'rev-parse', 'HEAD'], cwd=repo, capture_output=True,
-                             text=True, check=True).stdout.strip()
-        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no'],
-                               cwd=repo, capture_output=True, text=True).stdout.strip()
-        return out + ('-dirty' if dirty else '')
-    except (OSError, subprocess.CalledProcessError):
-        return 'unknown'
-
-
-def memory_gib() -> float:
-    try:
-        with open('/proc/meminfo') as fh:
-            return int(fh.readline().split()[1]) / 2 ** 20
-    except (OSError, ValueError, IndexError):
-        return float('nan')
 
 
 METRIC_KEYS = {'AP3D': '3D_AP40', 'APBEV': 'BEV_AP40'}

@@ -111,9 +111,10 @@ def plot_image_boxes(root: Path, pred_dir: Path, path: Path, title: str, count: 
                 continue
             boxes = cam_boxes_to_lidar(np.stack([o.box_cam for o in labels]), calib)
             for obj, corners in zip(labels, lidar_box_corners(boxes)):
-                uv = calib.project_rect(calib.lidar_to_rect(corners))
-                if (calib.lidar_to_rect(corners)[:, 2] < 0.5).any():
+                rect = calib.lidar_to_rect(corners)
+                if (rect[:, 2] < 0.5).any():       # a corner behind the camera
                     continue
+                uv = calib.project_rect(rect)
                 for a, b in ((0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4),
                              (0, 4), (1, 5), (2, 6), (3, 7)):
                     ax.plot(uv[[a, b], 0], uv[[a, b], 1], style,

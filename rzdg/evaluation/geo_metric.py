@@ -73,15 +73,16 @@ class RZDGGeoMetric(BaseMetric):
             logger.info(f'geo-evaluation skipped: split {split!r} of {self.data_root} has no '
                         'sequences with geo ground truth (geo_gt/<scene>.txt)')
             return {}
-        self._non_finite = 0
+        non_finite = 0
         with tempfile.TemporaryDirectory(prefix='rzdg_geo_') as tmp:
             pred_dir = Path(self.pred_dir or tmp)
             for r in results:
                 frame_id = frames[r['sample_idx']]
-                text = self._kitti_lines(r, root.calib(frame_id))
+                text, dropped = self._kitti_lines(r, root.calib(frame_id))
+                non_finite += dropped
                 atomic_write_text(pred_dir / f'{frame_id}.txt', text)
-            if self._non_finite:
-                logger.warning(f'geo-evaluation: {self._non_finite} predicted boxes with '
+            if non_finite:
+                logger.warning(f'geo-evaluation: {non_finite} predicted boxes with '
                                'non-finite values dropped')
             geo = run_geoloc(self.data_root, split=split, pred_dir=pred_dir,
                              threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
@@ -95,12 +96,12 @@ class RZDGGeoMetric(BaseMetric):
                             if per.get(k) is not None})
         return metrics
 
-    def _kitti_lines(self, result: dict, calib) -> str:
-        """A frame's predictions as KITTI result lines (camera-rect boxes + score)."""
+    def _kitti_lines(self, result: dict, calib) -> tuple[str, int]:
+        """A frame's predictions as KITTI result lines (camera-rect boxes + score), and how
+        many non-finite boxes were dropped."""
         # a diverging model can emit inf / NaN boxes; they cannot be localized
         finite = np.isfinite(result['boxes']).all(axis=1) & np.isfinite(result['scores'])
         keep = (result['scores'] >= self.score_thr) & finite
-        self._non_finite += int((~finite).sum())
         boxes, scores, labels = (result['boxes'][keep], result['scores'][keep],
                                  result['labels'][keep])
         if result['box_type'] == 'LiDARInstance3DBoxes':
@@ -114,4 +115,4 @@ class RZDGGeoMetric(BaseMetric):
                 cls=self.classes[int(label)], truncated=0.0, occluded=0, alpha=alpha,
                 bbox2d=np.zeros(4), dims_hwl=box[3:6], location_rect=box[0:3],
                 rotation_y=float(box[6]), score=float(score))))
-        return ''.join(lines)
+        return ''.join(lines), int((~finite).sum())

@@ -3,8 +3,9 @@ here (from measured steps, benchmarks/results/cpu_step.json) and which CPU recip
 from __future__ import annotations
 
 import json
-import os
 from pathlib import Path
+
+from rzdg.utils.provenance import machine_memory_gib
 
 REPO = Path(__file__).resolve().parents[2]
 CPU_STEP_FILE = REPO / 'benchmarks' / 'results' / 'cpu_step.json'
@@ -17,13 +18,6 @@ def _linear(rows, key, batch):
         return rows[0][key] * batch / rows[0]['batch']
     (b0, v0), (b1, v1) = (rows[0]['batch'], rows[0][key]), (rows[-1]['batch'], rows[-1][key])
     return v0 + (v1 - v0) * (batch - b0) / (b1 - b0)
-
-
-def machine_memory_gib() -> float:
-    try:
-        return os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30
-    except (ValueError, OSError):
-        return float('nan')
 
 
 def cpu_recipe(config_path) -> Path | None:

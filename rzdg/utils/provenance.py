@@ -1,0 +1,32 @@
+"""Where a measurement ran: the machine and the commit, recorded next to benchmark numbers."""
+from __future__ import annotations
+
+import os
+import platform
+import subprocess
+from pathlib import Path
+
+
+def machine_memory_gib() -> float:
+    try:
+        return os.sysconf('SC_PAGE_SIZE') * os.sysconf('SC_PHYS_PAGES') / 2 ** 30
+    except (ValueError, OSError):
+        return float('nan')
+
+
+def machine_description() -> str:
+    """e.g. ``x86_64, 2 cores, 24 GiB, CPython 3.11.7``."""
+    return (f'{platform.machine()}, {os.cpu_count()} cores, {machine_memory_gib():.0f} GiB, '
+            f'{platform.python_implementation()} {platform.python_version()}')
+
+
+def git_commit(repo: Path) -> str:
+    """HEAD of ``repo``, with ``-dirty`` when tracked files differ from it."""
+    try:
+        out = subprocess.run(['git', 'rev-parse', 'HEAD'], cwd=repo, capture_output=True,
+                             text=True, check=True).stdout.strip()
+        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no'],
+                               cwd=repo, capture_output=True, text=True).stdout.strip()
+        return out + ('-dirty' if dirty else '')
+    except (OSError, subprocess.CalledProcessError):
+        return 'unknown'
