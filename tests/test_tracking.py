@@ -6,6 +6,7 @@ import pytest
 
 from rzdg.tracking import (DEFAULT_TRACKER, PAPER_TRACKER, ConstantVelocityKF, KFParams,
                            RZDGTracker, cost_matrix, iou_3d, load_tracker_config, match)
+from rzdg.tracking.batch_kf import BatchedCVKF
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -55,6 +56,47 @@ def test_kf_diagonal_innovation_inverse_is_exact():
         s = full.kf.S
         assert np.count_nonzero(s - np.diag(np.diagonal(s))) == 0
     assert np.allclose(fast.kf.x, full.kf.x) and np.allclose(fast.kf.P, full.kf.P)
+
+
+@pytest.mark.parametrize('params', [KFParams(), KFParams(**DEFAULT_TRACKER['kf'])])
+@pytest.mark.parametrize('seed', [0, 1, 2])
+def test_batched_kf_equals_filterpy_per_track(params, seed):
+    """Random births, predictions (random dt), partial updates (yaw flips, ranges) and
+    deaths: every batched row stays the filterpy filter of its track to 1e-9."""
+    rng = np.random.default_rng(seed)
+    batch, ref = BatchedCVKF(params), []
+
+    def random_boxes(n):
+        b = np.column_stack([rng.uniform(-40, 40, (n, 3)), rng.uniform(0.1, 2, (n, 3)),
+                             rng.uniform(-4, 4, n)])
+        return b
+
+    def check():
+        assert len(batch) == len(ref)
+        for row, kf in enumerate(ref):
+            np.testing.assert_allclose(batch.x[row], kf.kf.x[:, 0], rtol=0, atol=1e-9)
+            np.testing.assert_allclose(batch.covariance(row), kf.kf.P, rtol=1e-12, atol=1e-9)
+
+    for step in range(60):
+        births = random_boxes(int(rng.integers(0, 3)))
+        batch.add(births)
+        ref += [ConstantVelocityKF(b, params) for b in births]
+        dt = float(rng.uniform(0.05, 1.0))
+        batch.predict(dt)
+        for kf in ref:
+            kf.predict(dt)
+        rows = np.flatnonzero(rng.random(len(ref)) < 0.7)
+        z = batch.x[rows, :7] + rng.normal(0, 0.3, (len(rows), 7))
+        z[:, 6] += rng.choice([0.0, np.pi, -np.pi, 2 * np.pi], len(rows))  # flipped boxes
+        ranges = rng.uniform(1, 80, len(rows))
+        batch.update(rows, z, ranges)
+        for r, zi, ri in zip(rows, z, ranges):
+            ref[r].update(zi, ri)
+        check()
+        keep = rng.random(len(ref)) > 0.1
+        batch.keep(keep)
+        ref = [kf for kf, k in zip(ref, keep) if k]
+    check()
 
 
 def test_kf_yaw_flip_is_the_same_box():
