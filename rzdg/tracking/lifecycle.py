@@ -10,28 +10,20 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-import numpy as np
-
-from rzdg.tracking.motion import ConstantVelocityKF
-
 
 @dataclass
 class Track:
-    """A track and its history: ``observations`` are (step, detection index) pairs."""
+    """A track and its history: ``observations`` are (step, detection index) pairs; its
+    Kalman state is a row of its class tracker's batched filter."""
 
     track_id: int
     cls: str
-    kf: ConstantVelocityKF
     born_step: int
     hits: int = 1
     misses: int = 0
     confirmed: bool = False
     observations: list = field(default_factory=list)
     scores: list = field(default_factory=list)
-
-    @property
-    def box(self) -> np.ndarray:
-        return self.kf.box
 
 
 @dataclass(frozen=True)

@@ -13,9 +13,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from rzdg.tracking.association import cost_matrix, gate_to_cost, match
+from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.config import FRAMES, PAPER_TRACKER, ClassTrackerConfig
 from rzdg.tracking.lifecycle import LifeCycle, Track
-from rzdg.tracking.motion import ConstantVelocityKF, KFParams
+from rzdg.tracking.motion import KFParams
 
 
 @dataclass
@@ -33,59 +34,63 @@ class Tracklet:
 
 
 class ClassTracker:
-    """Tracker of one class."""
+    """Tracker of one class: the Kalman states of all its tracks in one
+    :class:`~rzdg.tracking.batch_kf.BatchedCVKF` (row i is ``tracks[i]``)."""
 
     def __init__(self, cls: str, cfg: ClassTrackerConfig, kf_params: KFParams,
                  early_output: bool = False, id_source=None):
         self.cls, self.cfg, self.kf_params = cls, cfg, kf_params
         self.life = LifeCycle(cfg.min_hits, cfg.max_age, early_output)
         self._next_id = id_source or _Counter()
+        self.kf = BatchedCVKF(kf_params)
         self.tracks: list[Track] = []
         self.finished: list[Track] = []
+        self._gate = gate_to_cost(cfg.metric, cfg.gate)
 
     def step(self, step: int, boxes, scores, det_ids, ranges, dt: float = 1.0) -> list:
         """Process one step's detections of this class; returns the track id of each."""
-        for trk in self.tracks:
-            trk.kf.predict(dt)
+        kf = self.kf
+        if self.tracks:
+            kf.predict(dt)
         out = [-1] * len(boxes)
         if self.tracks and len(boxes):
-            trks = np.array([t.kf.kf.x[:7, 0] for t in self.tracks])
             det_var = trk_var = None
             if self.cfg.metric == 'm_dis':
                 p = self.kf_params
                 det_var = (p.meas_std + p.meas_std_per_m * np.asarray(ranges)) ** 2
-                trk_var = np.array([np.diagonal(t.kf.kf.P)[:3] for t in self.tracks])
-            cost = cost_matrix(self.cfg.metric, boxes, trks, det_var, trk_var)
-            gate = gate_to_cost(self.cfg.metric, self.cfg.gate)
+                trk_var = kf.var[:, :3]
+            cost = cost_matrix(self.cfg.metric, boxes, kf.boxes(), det_var, trk_var)
+            gate = self._gate
             if self.cfg.gate_per_m:
                 gate = gate + self.cfg.gate_per_m * ranges
             matches, new_dets, missed = match(cost, gate, self.cfg.matcher)
+            if len(matches):
+                kf.update(matches[:, 1], boxes[matches[:, 0]], ranges[matches[:, 0]])
         else:
             matches = np.zeros((0, 2), dtype=np.int64)
             new_dets, missed = np.arange(len(boxes)), np.arange(len(self.tracks))
-        ranges_l, scores_l, ids_l = list(map(float, ranges)), list(map(float, scores)), \
-            list(map(int, det_ids))
+        scores_l, ids_l = scores.tolist(), det_ids.tolist()
         for d, t in matches.tolist():
             trk = self.tracks[t]
-            trk.kf.update(boxes[d], ranges_l[d])
             self.life.hit(trk, step, ids_l[d], scores_l[d])
             out[d] = trk.track_id
+        dead = False
         for t in missed.tolist():
-            self.life.miss(self.tracks[t])
+            trk = self.tracks[t]
+            self.life.miss(trk)
+            dead = dead or self.life.is_dead(trk)
+        if len(new_dets):
+            kf.add(boxes[new_dets])
         for d in new_dets.tolist():
-            trk = Track(self._next_id(), self.cls, ConstantVelocityKF(boxes[d], self.kf_params),
-                        born_step=step)
+            trk = Track(self._next_id(), self.cls, born_step=step)
             self.life.birth(trk, step, ids_l[d], scores_l[d])
             self.tracks.append(trk)
             out[d] = trk.track_id
-        alive = []
-        for trk in self.tracks:
-            if self.life.is_dead(trk):
-                if trk.confirmed:
-                    self.finished.append(trk)
-            else:
-                alive.append(trk)
-        self.tracks = alive
+        if dead:   # only missed tracks can die
+            alive = [not self.life.is_dead(t) for t in self.tracks]
+            self.finished += [t for t, a in zip(self.tracks, alive) if not a and t.confirmed]
+            self.tracks = [t for t, a in zip(self.tracks, alive) if a]
+            kf.keep(np.array(alive))
         return out
 
 
