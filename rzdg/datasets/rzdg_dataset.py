@@ -1,6 +1,8 @@
 """``RZDGDataset``: RZDG info files (tools/create_data.py) for mmdet3d detectors."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 from mmdet3d.datasets import KittiDataset
 from mmdet3d.datasets.det3d_dataset import Det3DDataset
@@ -8,7 +10,8 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 from rzdg.datasets.infos import CAM_KEY
-from rzdg.datasets.readers import CLASSES
+from rzdg.datasets.readers import CLASSES, RZDGFormatError
+from rzdg.utils.safe_pickle import UnsafePickleError
 
 
 @DATASETS.register_module()
@@ -29,6 +32,20 @@ class RZDGDataset(KittiDataset):
                  pcd_limit_range=(0, -40, -3, 80, 40, 3), **kwargs):
         super().__init__(*args, default_cam_key=default_cam_key,
                          pcd_limit_range=list(pcd_limit_range), **kwargs)
+
+    def load_data_list(self) -> list:
+        """mmengine's loading (through the restricted info unpickler of :mod:`rzdg.compat`),
+        with the info file named on a refused object and an empty split named as its
+        ``ImageSets`` file."""
+        try:
+            data_list = super().load_data_list()
+        except UnsafePickleError as err:
+            raise UnsafePickleError(f'{self.ann_file}: {err}') from None
+        if not data_list:
+            split = self.metainfo.get('split', Path(self.ann_file).stem.split('_')[-1])
+            raise RZDGFormatError(Path(self.data_root or '') / 'ImageSets' / f'{split}.txt',
+                                  f'empty split: {self.ann_file} holds no frames')
+        return data_list
 
     def parse_ann_info(self, info: dict) -> dict:
         """As KittiDataset, but with this dataset's camera (not KITTI's ``CAM2``) and the exact

@@ -11,7 +11,6 @@ import tempfile
 from pathlib import Path
 from typing import Optional, Sequence
 
-import mmengine
 import numpy as np
 from mmdet3d.registry import METRICS
 from mmengine.evaluator import BaseMetric
@@ -20,6 +19,7 @@ from mmengine.logging import MMLogger
 from rzdg.datasets.readers import CLASSES, LabelObject, RZDGRoot, format_label
 from rzdg.structures.frames import lidar_boxes_to_cam
 from rzdg.utils.io import atomic_write_text
+from rzdg.utils.safe_pickle import load_info
 
 GEO_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'median_error_m')
 
@@ -63,7 +63,7 @@ class RZDGGeoMetric(BaseMetric):
     def compute_metrics(self, results: list) -> dict:
         from rzdg.geo.pipeline import run_geoloc
         logger = MMLogger.get_current_instance()
-        infos = mmengine.load(self.ann_file)
+        infos = load_info(self.ann_file)
         split = infos['metainfo'].get('split')
         # mmengine's sample_idx is the position in the (unfiltered) test data list
         frames = [info['frame_id'] for info in infos['data_list']]

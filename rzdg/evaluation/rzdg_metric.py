@@ -11,7 +11,7 @@ from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Union
 
 import numpy as np
-from mmengine import load
+
 from mmengine.logging import MMLogger, print_log
 
 from mmdet3d.evaluation.metrics import KittiMetric
@@ -21,6 +21,7 @@ from rzdg.datasets.readers import LabelObject, format_label
 from rzdg.evaluation.kitti_cpu import DONT_CARE, get_protocol, kitti_eval_cpu
 from rzdg.structures.frames import wrap_angle_rad
 from rzdg.utils.io import atomic_write_text
+from rzdg.utils.safe_pickle import load_info
 
 
 def _empty_kitti_annos() -> dict:
@@ -142,7 +143,7 @@ class RZDGKittiMetric(KittiMetric):
             for name in self.classes:
                 self.protocol.class_index(name)   # clear error for a class it cannot score
         self.data_infos = self.convert_annos_to_kitti_annos(
-            load(self.ann_file, backend_args=self.backend_args))
+            load_info(self.ann_file, backend_args=self.backend_args))
         self._resolve_cam_key()
         result_dict, tmp_dir = self.format_results(
             results, pklfile_prefix=self.pklfile_prefix, submission_prefix=None,
