@@ -3,8 +3,10 @@
     python tools/create_data.py --root data/rzdg_sim [--out DIR] [--workers N]
 
 Writes ``rzdg_infos_{train,val,test}.pkl`` (splits whose ImageSets file exists),
-``rzdg_dbinfos_train.pkl`` and ``kitti_gt_database/``. Every file is written atomically; on bad
-input it exits non-zero naming the file and line, and writes no info file for that split.
+``rzdg_dbinfos_train.pkl`` and ``kitti_gt_database/``. Every frame is checked first
+(:func:`rzdg.datasets.check.check_frame`, as ``tools/check_data.py``: images fully decoded, mask
+sizes, empty or truncated scans). Every file is written atomically; on bad input it exits
+non-zero naming the file and line, and writes no info file for that split.
 """
 from __future__ import annotations
 
@@ -18,6 +20,7 @@ from tqdm import tqdm
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from rzdg.datasets.check import check_frame  # noqa: E402
 from rzdg.datasets.gt_database import frame_gt_objects, group_by_class  # noqa: E402
 from rzdg.datasets.infos import build_frame_info, info_metainfo  # noqa: E402
 from rzdg.datasets.readers import RZDGFormatError, RZDGRoot  # noqa: E402
@@ -34,7 +37,8 @@ def _root(root_dir: str) -> RZDGRoot:
 
 def _frame_job(frame_id, root_dir, out_dir, with_gt_db):
     root = _root(root_dir)
-    points = root.lidar(frame_id) if root.has_labels(frame_id) else None   # read once
+    points = root.lidar(frame_id)   # read once: checked, then used for the boxes
+    check_frame(root, frame_id, points)
     info = build_frame_info(root, frame_id, points=points)
     entries = frame_gt_objects(root, info, Path(out_dir), points) if with_gt_db else []
     return info, entries
@@ -49,6 +53,9 @@ def create_infos(root_dir, out_dir=None, workers: int = 1, splits=SPLITS) -> dic
         if not (root.root / 'ImageSets' / f'{split}.txt').is_file():
             continue
         frame_ids = root.split(split)
+        if not frame_ids:
+            print(f"warning: {root.root / 'ImageSets' / f'{split}.txt'}: empty split; a config "
+                  'that trains or validates on it stops in tools/train.py', file=sys.stderr)
         job = partial(_frame_job, root_dir=str(root.root), out_dir=str(out_dir),
                       with_gt_db=split == 'train')
         if workers > 1:

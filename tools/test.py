@@ -22,7 +22,7 @@ from mmengine.config import Config  # noqa: E402
 from mmengine.runner import Runner  # noqa: E402
 
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from tools.train import add_common_args, finish_args, load_config  # noqa: E402
+from tools.train import add_common_args, check_splits, finish_args, load_config  # noqa: E402
 
 
 def parse_args(argv=None):
@@ -70,7 +70,9 @@ def run_test(cfg: Config) -> dict:
 
 
 def main(argv=None):
-    return run_test(build_config(parse_args(argv)))
+    cfg = build_config(parse_args(argv))
+    check_splits(cfg, ('test',))
+    return run_test(cfg)
 
 
 if __name__ == '__main__':

@@ -83,6 +83,17 @@ def build_config(args) -> Config:
     return cfg
 
 
+def check_splits(cfg: Config, loops):
+    """Stop, naming ``ImageSets/<split>.txt``, if a loop's split is missing or empty (else
+    mmengine fails much later, inside its dataloader or metric)."""
+    from rzdg.datasets.check import check_config_splits
+    from rzdg.datasets.readers import RZDGFormatError
+    try:
+        check_config_splits(cfg, loops)
+    except RZDGFormatError as err:
+        raise SystemExit(f'error: {err}') from None
+
+
 def use_cpu_collectives(cfg: Config):
     """nccl needs CUDA: on a CPU-only machine distributed runs use gloo."""
     import torch
@@ -99,6 +110,7 @@ def main(argv=None):
     warning = gpu_sized_warning(cfg, args.config, torch.cuda.is_available())
     if warning:
         print(f'WARNING: {warning}', file=sys.stderr, flush=True)
+    check_splits(cfg, ('train', 'val'))
     runner = Runner.from_cfg(cfg)
     runner.train()
 
