@@ -6,9 +6,9 @@ registered in its ``MODELS`` registry (``dict(type='RZDGTracker', ...)``); nothi
 from rzdg.tracking.association import cost_matrix, dist_3d, gate_to_cost, iou_3d, match
 from rzdg.tracking.config import (DEFAULT_TRACKER, PAPER_TRACKER, ClassTrackerConfig,
                                   load_tracker_config)
-from rzdg.tracking.lifecycle import LifeCycle, Track
+from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import ConstantVelocityKF, KFParams
-from rzdg.tracking.tracker import ClassTracker, RZDGTracker, Tracklet
+from rzdg.tracking.tracker import RZDGTracker, Tracklet
 
 try:  # optional: buildable from OpenMMLab configs (mmdet registers its trackers in MODELS)
     from mmengine.registry import MODELS as _MODELS
@@ -17,6 +17,6 @@ except ImportError:  # pragma: no cover - mmengine is optional here
 else:
     _MODELS.register_module(name='RZDGTracker', module=RZDGTracker, force=True)
 
-__all__ = ['ClassTracker', 'ClassTrackerConfig', 'ConstantVelocityKF', 'DEFAULT_TRACKER',
-           'KFParams', 'LifeCycle', 'PAPER_TRACKER', 'RZDGTracker', 'Track', 'Tracklet',
+__all__ = ['ClassTrackerConfig', 'ConstantVelocityKF', 'DEFAULT_TRACKER',
+           'KFParams', 'LifeCycle', 'PAPER_TRACKER', 'RZDGTracker', 'Tracklet',
            'cost_matrix', 'dist_3d', 'gate_to_cost', 'iou_3d', 'load_tracker_config', 'match']

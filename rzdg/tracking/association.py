@@ -96,6 +96,36 @@ def gate_to_cost(metric: str, gate):
     return gate if metric in ('dist_3d', 'm_dis') else -np.asarray(gate, dtype=np.float64)
 
 
+def assign(cost, allowed, matcher: str = 'hungarian'):
+    """(rows, cols) of a one-to-one assignment using only ``allowed`` pairs (see :func:`match`;
+    rows ascending)."""
+    n, m = cost.shape
+    rows = cols = np.zeros(0, dtype=np.int64)
+    if n and m and allowed.any():
+        if matcher == 'hungarian':
+            # any disallowed pair costs more than all allowed pairs together: a larger set of
+            # allowed matches always wins, then the cheaper one
+            big = (np.abs(cost[allowed]).sum() + 1.0) * (min(n, m) + 1)
+            rows, cols = linear_sum_assignment(np.where(allowed, cost, big))
+            ok = allowed[rows, cols]
+            rows, cols = rows[ok], cols[ok]  # sorted by row
+        elif matcher == 'greedy':
+            rr, cc = np.nonzero(allowed)
+            used_r, used_c, pairs = set(), set(), []
+            for k in np.lexsort((cc, rr, cost[rr, cc])).tolist():
+                r, c = int(rr[k]), int(cc[k])
+                if r not in used_r and c not in used_c:
+                    used_r.add(r)
+                    used_c.add(c)
+                    pairs.append((r, c))
+            pairs.sort()
+            if pairs:
+                rows, cols = (np.array(v, dtype=np.int64) for v in zip(*pairs))
+        else:
+            raise ValueError(f'unknown matcher {matcher!r}; expected one of {MATCHERS}')
+    return rows, cols
+
+
 def match(cost, max_cost, matcher: str = 'hungarian'):
     """One-to-one assignment of rows to columns with ``cost <= max_cost`` (scalar or per row).
 
@@ -109,27 +139,7 @@ def match(cost, max_cost, matcher: str = 'hungarian'):
         raise ValueError(f'unknown matcher {matcher!r}; expected one of {MATCHERS}')
     thr = np.asarray(max_cost, dtype=np.float64)
     allowed = cost <= (thr[:, None] if thr.ndim == 1 else thr)
-    rows = cols = np.zeros(0, dtype=np.int64)
-    if n and m and allowed.any():
-        if matcher == 'hungarian':
-            # any gated-out pair costs more than all allowed pairs together: a larger set of
-            # gated matches always wins, then the cheaper one
-            big = (np.abs(cost[allowed]).sum() + 1.0) * (min(n, m) + 1)
-            rows, cols = linear_sum_assignment(np.where(allowed, cost, big))
-            ok = allowed[rows, cols]
-            rows, cols = rows[ok], cols[ok]  # sorted by row
-        else:
-            rr, cc = np.nonzero(allowed)
-            used_r, used_c, pairs = set(), set(), []
-            for k in np.lexsort((cc, rr, cost[rr, cc])).tolist():
-                r, c = int(rr[k]), int(cc[k])
-                if r not in used_r and c not in used_c:
-                    used_r.add(r)
-                    used_c.add(c)
-                    pairs.append((r, c))
-            pairs.sort()
-            if pairs:
-                rows, cols = (np.array(v, dtype=np.int64) for v in zip(*pairs))
+    rows, cols = assign(cost, allowed, matcher)
     free_r, free_c = np.ones(n, dtype=bool), np.ones(m, dtype=bool)
     free_r[rows], free_c[cols] = False, False
     matches = np.column_stack([rows, cols]).astype(np.int64).reshape(-1, 2)

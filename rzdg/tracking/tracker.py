@@ -11,11 +11,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.spatial.distance import cdist
 
-from rzdg.tracking.association import cost_matrix, gate_to_cost, match
+from rzdg.tracking.association import assign, cost_matrix, gate_to_cost
 from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.config import FRAMES, PAPER_TRACKER, ClassTrackerConfig
-from rzdg.tracking.lifecycle import LifeCycle, Track
+from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import KFParams
 
 
@@ -33,65 +34,12 @@ class Tracklet:
         return len(self.det_ids)
 
 
-class ClassTracker:
-    """Tracker of one class: the Kalman states of all its tracks in one
-    :class:`~rzdg.tracking.batch_kf.BatchedCVKF` (row i is ``tracks[i]``)."""
-
-    def __init__(self, cls: str, cfg: ClassTrackerConfig, kf_params: KFParams,
-                 early_output: bool = False, id_source=None):
-        self.cls, self.cfg, self.kf_params = cls, cfg, kf_params
-        self.life = LifeCycle(cfg.min_hits, cfg.max_age, early_output)
-        self._next_id = id_source or _Counter()
-        self.kf = BatchedCVKF(kf_params)
-        self.tracks: list[Track] = []
-        self.finished: list[Track] = []
-        self._gate = gate_to_cost(cfg.metric, cfg.gate)
-
-    def step(self, step: int, boxes, scores, det_ids, ranges, dt: float = 1.0) -> list:
-        """Process one step's detections of this class; returns the track id of each."""
-        kf = self.kf
-        if self.tracks:
-            kf.predict(dt)
-        out = [-1] * len(boxes)
-        if self.tracks and len(boxes):
-            det_var = trk_var = None
-            if self.cfg.metric == 'm_dis':
-                p = self.kf_params
-                det_var = (p.meas_std + p.meas_std_per_m * np.asarray(ranges)) ** 2
-                trk_var = kf.var[:, :3]
-            cost = cost_matrix(self.cfg.metric, boxes, kf.boxes(), det_var, trk_var)
-            gate = self._gate
-            if self.cfg.gate_per_m:
-                gate = gate + self.cfg.gate_per_m * ranges
-            matches, new_dets, missed = match(cost, gate, self.cfg.matcher)
-            if len(matches):
-                kf.update(matches[:, 1], boxes[matches[:, 0]], ranges[matches[:, 0]])
-        else:
-            matches = np.zeros((0, 2), dtype=np.int64)
-            new_dets, missed = np.arange(len(boxes)), np.arange(len(self.tracks))
-        scores_l, ids_l = scores.tolist(), det_ids.tolist()
-        for d, t in matches.tolist():
-            trk = self.tracks[t]
-            self.life.hit(trk, step, ids_l[d], scores_l[d])
-            out[d] = trk.track_id
-        dead = False
-        for t in missed.tolist():
-            trk = self.tracks[t]
-            self.life.miss(trk)
-            dead = dead or self.life.is_dead(trk)
-        if len(new_dets):
-            kf.add(boxes[new_dets])
-        for d in new_dets.tolist():
-            trk = Track(self._next_id(), self.cls, born_step=step)
-            self.life.birth(trk, step, ids_l[d], scores_l[d])
-            self.tracks.append(trk)
-            out[d] = trk.track_id
-        if dead:   # only missed tracks can die
-            alive = [not self.life.is_dead(t) for t in self.tracks]
-            self.finished += [t for t, a in zip(self.tracks, alive) if not a and t.confirmed]
-            self.tracks = [t for t, a in zip(self.tracks, alive) if a]
-            kf.keep(np.array(alive))
-        return out
+def _centre_distances(boxes_a, boxes_b) -> np.ndarray:
+    """(N, M) distances between box centres (bottom z + h / 2), as ``dist_3d``."""
+    ca, cb = boxes_a[:, :3].copy(), boxes_b[:, :3].copy()
+    ca[:, 2] += boxes_a[:, 5] / 2
+    cb[:, 2] += boxes_b[:, 5] / 2
+    return cdist(ca, cb)
 
 
 class _Counter:
@@ -105,6 +53,9 @@ class _Counter:
 
 class RZDGTracker:
     """Per-class AB3DMOT-style tracker (the paper's extension of AB3DMOT).
+
+    All tracks share one :class:`~rzdg.tracking.batch_kf.BatchedCVKF` (one predict and one
+    update per step); association and life-cycle rules stay per class.
 
     Args mirror a tracker config (:data:`rzdg.tracking.config.PAPER_TRACKER`): ``classes`` maps
     a class name to its :class:`ClassTrackerConfig` dict (``'default'`` covers others),
@@ -138,18 +89,69 @@ class RZDGTracker:
     def reset(self):
         """Forget all tracks (call between scenes)."""
         self._ids = _Counter()
-        self._trackers: dict[str, ClassTracker] = {}
+        self._kf = BatchedCVKF(self.kf_params)
+        # per track (row of the filter): id, class index, hits, misses, confirmed
+        self._meta = np.zeros((0, 5), dtype=np.int64)
+        self._names, self._index = [], {}      # classes seen, in order of first sight
+        self._rules = np.zeros((0, 5))          # per class: gate, gate/m, min_hits, max_age, group
+        self._groups = []                       # (metric, matcher) of each association group
+        self._log = ([], [], [], [])           # track id, step, det id, score per observation
+        self._finished = []                     # ids of confirmed tracks that died
+        self._id_cls = []                       # class index of track id i + 1
         self._step, self._last_time = 0, None
 
-    def _tracker(self, cls: str) -> ClassTracker:
-        if cls not in self._trackers:
-            cfg = self.class_cfgs.get(cls, self.class_cfgs.get('default'))
-            if cfg is None:
-                raise ValueError(f'no tracker settings for class {cls!r} (configured: '
-                                 f'{sorted(self.class_cfgs)}; add a "default" entry)')
-            self._trackers[cls] = ClassTracker(cls, cfg, self.kf_params, self.early_output,
-                                               self._ids)
-        return self._trackers[cls]
+    def _class_index(self, cls: str) -> int:
+        if cls in self._index:
+            return self._index[cls]
+        cfg = self.class_cfgs.get(cls, self.class_cfgs.get('default'))
+        if cfg is None:
+            raise ValueError(f'no tracker settings for class {cls!r} (configured: '
+                             f'{sorted(self.class_cfgs)}; add a "default" entry)')
+        life = LifeCycle(cfg.min_hits, cfg.max_age, self.early_output)   # validated rules
+        key = (cfg.metric, cfg.matcher)
+        if key not in self._groups:
+            self._groups.append(key)
+        rule = [gate_to_cost(cfg.metric, cfg.gate), cfg.gate_per_m, life.min_hits,
+                life.max_age, self._groups.index(key)]
+        self._rules = np.vstack([self._rules, rule])
+        self._index[cls] = len(self._names)
+        self._names.append(cls)
+        return self._index[cls]
+
+    def _associate(self, boxes, det_cls, ranges):
+        """Matched (detection, track row) pairs: one gated one-to-one assignment per group of
+        classes sharing metric and matcher, pairs of different classes disallowed (the same
+        result as one assignment per class: the classes' problems are independent)."""
+        kf, meta = self._kf, self._meta
+        dets, rows = [], []
+        for g, (metric, matcher) in enumerate(self._groups):
+            d_sel, t_sel = (slice(None), slice(None)) if len(self._groups) == 1 else (
+                np.flatnonzero(self._rules[det_cls, 4] == g),
+                np.flatnonzero(self._rules[meta[:, 1], 4] == g))
+            d_cls, t_cls = det_cls[d_sel], meta[t_sel, 1]
+            if not len(d_cls) or not len(t_cls):
+                continue
+            d_box, t_box, d_rng = boxes[d_sel], kf.boxes()[t_sel], ranges[d_sel]
+            if metric == 'dist_3d':
+                cost = _centre_distances(d_box, t_box)
+            else:
+                det_var = trk_var = None
+                if metric == 'm_dis':
+                    p = self.kf_params
+                    det_var = (p.meas_std + p.meas_std_per_m * d_rng) ** 2
+                    trk_var = kf.var[t_sel, :3]
+                cost = cost_matrix(metric, d_box, t_box, det_var, trk_var)
+            rule = self._rules[d_cls]
+            gate = rule[:, 0] + rule[:, 1] * d_rng
+            allowed = (cost <= gate[:, None]) & (d_cls[:, None] == t_cls[None, :])
+            r, c = assign(cost, allowed, matcher)
+            dets.append(np.arange(len(boxes))[d_sel][r])
+            rows.append(np.arange(len(meta))[t_sel][c])
+        if len(dets) == 1:
+            return dets[0], rows[0]
+        if not dets:
+            return np.zeros(0, np.int64), np.zeros(0, np.int64)
+        return np.concatenate(dets), np.concatenate(rows)
 
     def step(self, boxes, classes, scores=None, det_ids=None, ranges=None,
              timestamp: float | None = None) -> np.ndarray:
@@ -171,28 +173,84 @@ class RZDGTracker:
                                      f'{self._last_time}')
             self._last_time = float(timestamp)
         out = np.full(n, -1, dtype=np.int64)
-        groups = {cls: [] for cls in self._trackers}
-        for i, (cls, score) in enumerate(zip(classes.tolist(), scores.tolist())):
-            if score >= self.score_thr:
-                groups.setdefault(cls, []).append(i)
-        for cls in sorted(groups):
-            sel = np.array(groups[cls], dtype=np.int64)
-            out[sel] = self._tracker(cls).step(self._step, boxes[sel], scores[sel],
-                                               det_ids[sel], ranges[sel], dt)
+        keep = np.flatnonzero(scores >= self.score_thr)
+        step, kf, meta = self._step, self._kf, self._meta
         self._step += 1
+        if len(meta):
+            kf.predict(dt)
+        if not len(keep) and not len(meta):
+            return out
+        boxes, scores, det_ids, ranges = boxes[keep], scores[keep], det_ids[keep], ranges[keep]
+        det_cls = np.array([self._class_index(c) for c in classes[keep].tolist()],
+                           dtype=np.int64)
+        if len(keep) and len(meta):
+            m_det, m_row = self._associate(boxes, det_cls, ranges)
+        else:
+            m_det = m_row = np.zeros(0, np.int64)
+        rules = self._rules
+        if len(m_row):
+            kf.update(m_row, boxes[m_det], ranges[m_det])
+        missed = np.ones(len(meta), dtype=bool)
+        missed[m_row] = False
+        meta[m_row, 2] += 1
+        meta[m_row, 3] = 0
+        meta[missed, 3] += 1
+        # born: every unmatched detection, ids in class-name order, then detection order
+        free = np.ones(len(keep), dtype=bool)
+        free[m_det] = False
+        born = np.flatnonzero(free)
+        if len(born):
+            names = self._names
+            born = np.array(sorted(born.tolist(), key=lambda d: (names[det_cls[d]], d)))
+            first = self._ids.value + 1
+            self._ids.value += len(born)
+            new = np.zeros((len(born), 5), dtype=np.int64)
+            new[:, 0] = np.arange(first, first + len(born))
+            new[:, 1] = det_cls[born]
+            new[:, 2] = 1
+            self._id_cls.extend(new[:, 1].tolist())
+            kf.add(boxes[born])
+            meta = np.concatenate([meta, new])
+            m_row = np.concatenate([m_row, np.arange(len(meta) - len(born), len(meta))])
+            m_det = np.concatenate([m_det, born])
+        # confirmed after min_hits matches, or (early_output) when seen in the first min_hits
+        min_hits = rules[meta[m_row, 1], 2]
+        ok = meta[m_row, 2] >= min_hits
+        if self.early_output:
+            ok |= step < min_hits
+        meta[m_row, 4] |= ok
+        ids = meta[m_row, 0]
+        out[keep[m_det]] = ids
+        log = self._log
+        log[0].extend(ids.tolist())
+        log[1].extend([step] * len(ids))
+        log[2].extend(det_ids[m_det].tolist())
+        log[3].extend(scores[m_det].tolist())
+        dead = meta[:, 3] >= rules[meta[:, 1], 3]
+        if dead.any():
+            self._finished += meta[dead & (meta[:, 4] > 0), 0].tolist()
+            kf.keep(~dead)
+            meta = meta[~dead]
+        self._meta = meta
         return out
 
     def finish(self) -> list[Tracklet]:
         """End the sequence: every confirmed track, dead or alive, as a tracklet (by id)."""
-        tracks = []
-        for trk in self._trackers.values():
-            tracks += trk.finished + [t for t in trk.tracks if t.confirmed]
-        out = []
-        for t in sorted(tracks, key=lambda t: t.track_id):
-            steps, ids = zip(*t.observations)
-            out.append(Tracklet(t.track_id, t.cls, np.array(steps), np.array(ids),
-                                np.array(t.scores)))
-        return out
+        confirmed = np.array(sorted(self._finished + self._meta[self._meta[:, 4] > 0, 0]
+                                    .tolist()), dtype=np.int64)
+        if not len(confirmed):
+            return []
+        tid = np.array(self._log[0], dtype=np.int64)
+        order = np.argsort(tid, kind='stable')          # time order kept within a track
+        tid = tid[order]
+        steps = np.array(self._log[1], dtype=np.int64)[order]
+        dets = np.array(self._log[2])[order]
+        scores = np.array(self._log[3], dtype=np.float64)[order]
+        start = np.searchsorted(tid, confirmed)
+        stop = np.searchsorted(tid, confirmed, side='right')
+        names, id_cls = self._names, self._id_cls
+        return [Tracklet(t, names[id_cls[t - 1]], steps[a:b], dets[a:b], scores[a:b])
+                for t, a, b in zip(confirmed.tolist(), start.tolist(), stop.tolist())]
 
     def track(self, frames) -> list[Tracklet]:
         """Run a whole sequence of ``dict(boxes=, classes=, scores=, det_ids=, ranges=,
