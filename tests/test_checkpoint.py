@@ -80,7 +80,16 @@ def test_train_save_resume_and_test(tmp_path):
     metrics = tester.test()
     weight = state['state_dict']['linear.weight']
     assert torch.equal(tester.model.linear.weight.detach(), weight)
-    assert metrics['mse'] >= 0
+    # the test loop scored the loaded weights: its MSE is the one of w x + b on the 16 points
+    w, b = float(weight), float(state['state_dict']['linear.bias'])
+    x = torch.arange(16, dtype=torch.float64) / 16.0
+    expected = float(((w * x + b - (3 * x + 1)) ** 2).mean())
+    assert metrics['mse'] == pytest.approx(expected, rel=1e-5)
+    # and it is not what the weights of the first epoch give
+    first = load_checkpoint_file(str(tmp_path / 'epoch_1.pth'))['state_dict']
+    w1, b1 = float(first['linear.weight']), float(first['linear.bias'])
+    assert metrics['mse'] != pytest.approx(float(((w1 * x + b1 - (3 * x + 1)) ** 2).mean()),
+                                           rel=1e-5)
 
 
 class _Evil:

@@ -35,13 +35,23 @@ def _metric(root, **kwargs):
 
 
 @pytest.mark.parametrize('box_type', ['lidar', 'camera'])
-def test_geo_metric_on_ground_truth_predictions(sim_root, tmp_path, box_type):
+def test_geo_metric_on_ground_truth_equals_run_geoloc(sim_root, tmp_path, box_type):
+    """GT boxes through the metric (as LiDAR or camera predictions, written and read back as
+    KITTI files) give exactly what the pipeline gives from the labels."""
+    from rzdg.evaluation.geo_metric import GEO_KEYS
+    from rzdg.geo.pipeline import run_geoloc
     metric = _metric(sim_root, transform='exact', threshold_m=1.0, all_gt=False,
                      pred_dir=str(tmp_path / 'pred'))
     metric.process({}, _samples(sim_root, box_type=box_type))
     result = metric.evaluate(size=2)
-    assert {'geo/precision', 'geo/recall', 'geo/f1', 'geo/tp'} <= set(result)
-    assert result['geo/tp'] > 0 and result['geo/precision'] > 0.5
+    want = run_geoloc(sim_root, split='val', boxes='gt', transform='exact', progress=False)
+    assert want['tp'] > 0
+    for key in GEO_KEYS:
+        if key in ('mean_error_m', 'median_error_m') and box_type == 'lidar':
+            # LiDAR -> camera -> 4 decimals: the positions move by < 0.1 mm
+            assert result[f'geo/{key}'] == pytest.approx(want[key], abs=1e-4), key
+        else:
+            assert result[f'geo/{key}'] == want[key], key
     assert len(list((tmp_path / 'pred').glob('*.txt'))) == 2
 
 

@@ -24,16 +24,27 @@ def axes_calib(imu_to_velo=None) -> Calibration:
 
 
 # ------------------------------------------------------------------ paper, eqs. (1)-(7)
-def test_paper_equations_hand_computed():
-    # heading east, object 40 m ahead and 30 m to the left: (2) theta = atan(30/40) =
-    # 36.87 deg, (3) alpha = 90 - 36.87 = 53.13 deg; (4)-(7) by hand with R = 6,372,800 m
-    lat, lon = paper_cam_to_latlon(-30.0, 40.0, 48.0, 11.0, 90.0)
-    assert lat == pytest.approx(48.000269719024175, abs=1e-12)
-    assert lon == pytest.approx(11.000537456983226, abs=1e-12)
+SPHERE = Geod(a=EARTH_RADIUS_M, f=0)   # the paper's sphere, as an independent oracle
+
+
+@pytest.mark.parametrize('lat0,lon0,heading', [
+    (48.0, 11.0, 90.0), (48.7665, 11.4258, 17.3), (-33.8688, 151.2093, 250.0),
+    (0.0, 0.0, 0.0), (-72.5, -60.0, 359.0), (10.0, 179.9995, 80.0)])
+def test_paper_equations_equal_the_great_circle_on_their_sphere(lat0, lon0, heading):
+    """Eqs. (1)-(7) are the destination point on a sphere of R = 6,372,800 m at distance
+    hypot(x, z) and azimuth heading - atan(|x| / |z|) (signed: heading + atan2(x, z))."""
+    x = np.array([-30.0, 30.0, 0.0, 12.5, -0.4, 80.0])
+    z = np.array([40.0, 40.0, 1000.0, 3.0, 95.0, 0.0])
+    dist = np.hypot(x, z)
+    for signed, az in ((False, heading - np.degrees(np.arctan2(np.abs(x), np.abs(z)))),
+                       (True, heading + np.degrees(np.arctan2(x, z)))):
+        lat, lon = paper_cam_to_latlon(x, z, lat0, lon0, heading, signed=signed)
+        lon_o, lat_o, _ = SPHERE.fwd(np.full_like(x, lon0), np.full_like(x, lat0), az, dist)
+        np.testing.assert_allclose(lat, lat_o, rtol=0, atol=1e-10)
+        np.testing.assert_allclose((lon - lon_o + 180.0) % 360.0 - 180.0, 0.0, atol=1e-10)
     # 1 km due north from the equator: lat2 = d / R radians, lon unchanged
     lat, lon = paper_cam_to_latlon(0.0, 1000.0, 0.0, 0.0, 0.0)
     assert lat == pytest.approx(math.degrees(1000.0 / EARTH_RADIUS_M), abs=1e-12)
-    assert lat == pytest.approx(0.008990675921585853, abs=1e-12)
     assert lon == pytest.approx(0.0, abs=1e-12)
 
 

@@ -8,10 +8,12 @@ import importlib.util
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 import torch
 from mmengine.config import Config
-from mmengine.registry import DefaultScope
+from mmengine.hooks import Hook
+from mmengine.registry import HOOKS, DefaultScope
 
 import rzdg  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
 
@@ -86,7 +88,7 @@ def test_config_builds_offline(name):
     assert _urls(cfg) == [], f'{name} downloads: {_urls(cfg)}'
     assert cfg.model.pretrained is None
     assert 'SyncBN' not in cfg.pretty_text
-    assert cfg.val_evaluator.type == 'IoUMetric' and cfg.test_evaluator.type == 'IoUMetric'
+    assert cfg.val_evaluator.type == 'RZDGIoUMetric' and cfg.test_evaluator.type == 'RZDGIoUMetric'
     assert cfg.train_dataloader.dataset.type == 'RZDGSegDataset'
     assert cfg.model.data_preprocessor.size == cfg.crop_size
     model = _build(cfg.model)
@@ -199,6 +201,35 @@ def _small_run_options(name, root, native_test_scale):
 RUNS = [(name, name == 'segformer_rzdg_sim') for name in CONFIGS]
 
 
+PREDICTIONS = []
+
+
+@HOOKS.register_module(force=True)
+class _KeepSegPredictions(Hook):
+    """Keeps each test frame's predicted class map (at the mask's size) and its image path."""
+
+    def after_test_iter(self, runner, batch_idx, data_batch=None, outputs=None):
+        PREDICTIONS.extend((s.img_path, s.pred_sem_seg.data[0].numpy()) for s in outputs)
+
+
+def _metrics_from_masks(predictions, num_classes=3, ignore=255):
+    """aAcc / mIoU / mAcc (%) from the predicted maps and the mask files, read with
+    rzdg's reader: a confusion matrix in numpy, classes absent from the masks left out."""
+    from rzdg.datasets.readers import read_mask
+    conf = np.zeros((num_classes, num_classes), np.int64)
+    for img_path, pred in predictions:
+        gt = read_mask(str(img_path).replace('image_0', 'mask_0'))
+        assert pred.shape == gt.shape
+        keep = gt != ignore
+        conf += np.bincount(num_classes * gt[keep].astype(np.int64) + pred[keep],
+                            minlength=num_classes ** 2).reshape(num_classes, num_classes)
+    tp, gt_n, pred_n = np.diag(conf), conf.sum(1), conf.sum(0)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        iou, acc = tp / (gt_n + pred_n - tp), tp / gt_n
+    return dict(aAcc=100 * tp.sum() / conf.sum(), mIoU=100 * np.nanmean(iou),
+                mAcc=100 * np.nanmean(acc))
+
+
 @pytest.mark.parametrize('name,native_test_scale', RUNS)
 def test_train_then_test_through_tools(name, native_test_scale, sim_set, tmp_path):
     config = str(REPO / 'configs' / f'{name}.py')
@@ -210,10 +241,19 @@ def test_train_then_test_through_tools(name, native_test_scale, sim_set, tmp_pat
     assert (work_dir / 'last_checkpoint').read_text().strip().endswith('iter_2.pth')
 
     test_dir = tmp_path / 'test'
-    metrics = _load_tool('test').main([config, str(checkpoint), '--work-dir', str(test_dir),
-                                       '--cfg-options', *opts])
+    tool = _load_tool('test')
+    cfg = tool.build_config(tool.parse_args([config, str(checkpoint), '--work-dir',
+                                             str(test_dir), '--cfg-options', *opts]))
+    cfg.custom_hooks = [*cfg.custom_hooks, dict(type='_KeepSegPredictions')]
+    PREDICTIONS.clear()
+    metrics = tool.run_test(cfg)
+    val_ids = (sim_set / 'ImageSets' / 'seg_val.txt').read_text().split()
+    assert sorted(Path(p).stem for p, _ in PREDICTIONS) == sorted(val_ids)
+    # the metric is the IoU of the model's own maps against the mask files (mmseg rounds to
+    # 2 decimals)
+    want = _metrics_from_masks(PREDICTIONS)
     for key in ('aAcc', 'mIoU', 'mAcc'):
-        assert 0.0 <= metrics[key] <= 100.0, (key, metrics)
+        assert metrics[key] == pytest.approx(want[key], abs=0.006), (key, metrics, want)
     log = next(test_dir.glob('*/*.log')).read_text()
     assert f'Load checkpoint from {checkpoint}' in log
     table = log[log.index('per class results:'):]
