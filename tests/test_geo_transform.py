@@ -24,7 +24,7 @@ def axes_calib(imu_to_velo=None) -> Calibration:
 
 
 # ------------------------------------------------------------------ paper, eqs. (1)-(7)
-SPHERE = Geod(a=EARTH_RADIUS_M, f=0)   # the paper's sphere, as an independent oracle
+SPHERE = Geod(a=6_372_800.0, f=0)   # the paper's sphere, as an independent oracle
 
 
 @pytest.mark.parametrize('lat0,lon0,heading', [
@@ -43,8 +43,9 @@ def test_paper_equations_equal_the_great_circle_on_their_sphere(lat0, lon0, head
         np.testing.assert_allclose(lat, lat_o, rtol=0, atol=1e-10)
         np.testing.assert_allclose((lon - lon_o + 180.0) % 360.0 - 180.0, 0.0, atol=1e-10)
     # 1 km due north from the equator: lat2 = d / R radians, lon unchanged
+    assert EARTH_RADIUS_M == 6_372_800.0
     lat, lon = paper_cam_to_latlon(0.0, 1000.0, 0.0, 0.0, 0.0)
-    assert lat == pytest.approx(math.degrees(1000.0 / EARTH_RADIUS_M), abs=1e-12)
+    assert lat == pytest.approx(math.degrees(1000.0 / 6_372_800.0), abs=1e-12)
     assert lon == pytest.approx(0.0, abs=1e-12)
 
 
