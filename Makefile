@@ -33,7 +33,7 @@ $(STAMP): $(REQS)
 	touch $(STAMP)
 
 test: setup
-	$(PY) -m pytest -q tests
+	$(PY) -m pytest -q --durations=15 tests
 
 demo: setup
 	$(PY) tools/demo.py --out work_dirs/demo

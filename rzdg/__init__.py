@@ -22,6 +22,7 @@ _REGISTERING_MODULES = (
     'rzdg.datasets.rzdg_seg_dataset',   # RZDGSegDataset (mmseg)
     'rzdg.evaluation',                  # RZDGKittiMetric (mmdet3d)
     'rzdg.evaluation.geo_metric',       # RZDGGeoMetric (mmdet3d)
+    'rzdg.evaluation.seg_metric',       # RZDGIoUMetric (mmseg)
     'rzdg.tracking',                    # tracker (mmengine)
     'rzdg.engine',                      # InferenceTimeHook (mmengine)
 )

@@ -125,3 +125,28 @@ def test_every_gpu_recipe_has_a_cpu_recipe_with_the_same_model(model):
         assert cpu.custom_imports == sim.custom_imports
     assert cpu.train_cfg.type == 'IterBasedTrainLoop'
     assert cpu.train_dataloader.num_workers <= 2      # 2 cores
+
+
+def test_release_record_comes_from_the_results_json(tmp_path):
+    """tools/publish_model.py --record: float16 weights plus a .json with the run's command,
+    seed and metrics from the results file; a missing model entry fails before any write."""
+    from tools.publish_model import main
+    ckpt = tmp_path / 'iter_2.pth'
+    torch.save({'state_dict': {'w': torch.ones(3), 'n': torch.tensor(2)},
+                'meta': {'iter': 2}}, ckpt)
+    results = tmp_path / 'learning.json'
+    run = dict(command='python tools/benchmark_learning.py --seed 5', seed=5, data={'scenes': 2},
+               machine='m', commit='abc')
+    results.write_text(json.dumps({'models': {'pointpillars': dict(
+        config='configs/pointpillars_rzdg_sim_cpu.py', AP3D_moderate={'barrier': 70.0},
+        iterations=2, train_minutes=0.1, train_commit='abc', run=run)}}))
+    out = tmp_path / 'release' / 'pp.pth'
+    with pytest.raises(KeyError, match='smoke'):
+        main([str(ckpt), str(out), '--fp16', '--record', str(results), '--model', 'smoke'])
+    assert not out.exists()
+    main([str(ckpt), str(out), '--fp16', '--record', str(results), '--model', 'pointpillars'])
+    record = json.loads(out.with_suffix('.json').read_text())
+    assert record['command'] == run['command'] and record['seed'] == 5
+    assert record['metrics'] == {'AP3D_moderate': {'barrier': 70.0}}
+    weights = torch.load(out, weights_only=True)['state_dict']
+    assert weights['w'].dtype == torch.float16 and weights['n'].dtype == torch.int64

@@ -38,8 +38,8 @@ def test_pointpillars_reproduces_its_labels(pointpillars_run):
 
 
 def test_swapped_length_and_width_fail_the_overfit(pointpillars_run, overfit_root, tmp_path):
-    """The same predictions against labels with l and w swapped: barriers (1.6 x 0.3 m) no
-    longer match, so the overfit test catches an l/w or yaw convention error; the nearly
+    """The same predictions against labels with l and w swapped: barriers (1.6-3.45 m long,
+    0.3-0.65 m deep) no longer match, so the overfit test catches an l/w or yaw convention error; the nearly
     square beacons (0.30 x 0.36 m) hide it, as they would in a real training."""
     from tools.create_data import create_infos
     _, work = pointpillars_run

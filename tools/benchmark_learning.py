@@ -160,6 +160,8 @@ def main(argv=None):
     if args.results is not None:
         lb.merge_results(args.results, summary, dict(
             seed=args.seed, scenes=args.scenes, frames=args.frames, data=lb.DATA,
+            sim_config=json.loads((data / 'sim_config.json').read_text())
+            if (data / 'sim_config.json').is_file() else None,
             machine=machine_description(), commit=git_commit(REPO), command=' '.join(['python', 'tools/benchmark_learning.py',
                                                           *sys.argv[1:]])))
         print(f'[results] {args.results}')

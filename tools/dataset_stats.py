@@ -11,6 +11,7 @@ panel's normal); then the same figures of the paper's datasets, side by side.
 from __future__ import annotations
 
 import argparse
+import json
 import sys
 from pathlib import Path
 
@@ -22,6 +23,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot  # noqa: E402
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
+from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
 
 
 # the paper's datasets (paper.md / the issue tracker): objects and mask pixels per frame
@@ -132,7 +134,22 @@ def paper_comparison(stats) -> str:
             lines.append(f'{cls:14s}{name:14s}' + ''.join(
                 f'{"-" if v is None else f"{v:,.0f}" if v >= 100 else f"{v:.2f}":>{w}s}'
                 for v, w in zip(cells, (14, 15, 11))))
+    lines.append(f'barrier / beacon px per object: this {_px_ratio(stats) or "-"}, real '
+                 f'{_px_ratio(PAPER_FIGURES["real"])} (camera-independent, unlike the absolute '
+                 'figures: the real camera has ~2.9x the pixels per square metre)')
     return '\n'.join(lines)
+
+
+def _px_ratio(stats):
+    """Barrier over road-beacon mask pixels per object, rounded; None without masks."""
+    per_obj = []
+    for cls in ('barrier', 'road_beacon'):
+        row = stats.get(cls, {})
+        value = row.get('mask_px_per_object')
+        if value is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
+            value = row['mask_px_per_frame'] / row['objects_per_frame']
+        per_obj.append(value)
+    return None if None in per_obj or not per_obj[1] else round(per_obj[0] / per_obj[1], 2)
 
 
 def main(argv=None):
@@ -154,7 +171,13 @@ def main(argv=None):
     print()
     print(paper_comparison(stats))
     if args.json:
-        atomic_dump_json(args.json, stats)
+        sim_config = Path(args.root) / 'sim_config.json'
+        atomic_dump_json(args.json, dict(
+            stats=stats, root=str(args.root), split=args.split,
+            barrier_over_beacon_px_per_object=_px_ratio(stats),
+            sim_config=json.loads(sim_config.read_text()) if sim_config.is_file() else None,
+            commit=git_commit(Path(__file__).resolve().parents[1]), machine=machine_description(),
+            command=' '.join(['python', 'tools/dataset_stats.py', *(argv or sys.argv[1:])])))
     return 0
 
 

@@ -57,6 +57,11 @@ def build_parser() -> argparse.ArgumentParser:
     ann.add_argument('--val-fraction', type=float)
     ann.add_argument('--test-fraction', type=float)
     p.add_argument('--distractor-density', type=float)
+    p.add_argument('--barrier-mix', help="share of barrier groups per kind, e.g. "
+                   "'board:0.25,double_board:0.15,wall:0.35,fence:0.25' (default)")
+    p.add_argument('--barrier-across-share', type=float,
+                   help='chance that an element of a longitudinal barrier row stands across the '
+                        'lane (default 0.25; 0: rows along, transverse groups only at their ends)')
     p.add_argument('--workers', type=int, default=1, help='scenes rendered in parallel')
     p.add_argument('--overwrite', action='store_true',
                    help='replace a dataset previously written by make_sim in --out')
@@ -71,7 +76,8 @@ def options_from_args(args) -> dict:
         'gps_noise_m', 'heading_noise_deg', 'attitude_noise_deg', 'gps_bias_m',
         'heading_bias_deg', 'bias_tau_s', 'lidar_beams', 'lidar_columns', 'lidar_range_m',
         'lidar_range_noise_m', 'lidar_dropout', 'hfov_deg', 'image_noise', 'label_range_m',
-        'key_every', 'seg_every', 'val_fraction', 'test_fraction', 'distractor_density')}
+        'key_every', 'seg_every', 'val_fraction', 'test_fraction', 'distractor_density',
+        'barrier_mix', 'barrier_across_share')}
     if args.origin is not None:
         opts['origin_lat_deg'], opts['origin_lon_deg'] = args.origin
     if args.image_size is not None:

@@ -8,8 +8,9 @@ from pathlib import Path
 from rzdg.utils.io import atomic_dump_json
 
 # Seeds the CPU recipes and overfit tests were tuned on (0: the overfit fixture; 7: anchor
-# statistics and probe runs). The benchmark refuses them unless told it is a tuning run.
-TUNING_SEEDS = (0, 7)
+# statistics and probe runs; 11: the barrier mix / across-share defaults and the anchor sizes
+# of the RSA 21 barrier population). The benchmark refuses them unless told it is a tuning run.
+TUNING_SEEDS = (0, 7, 11)
 
 # RZDG-Sim for the benchmark: 20 scenes x 10 s, key frames at 2.5 Hz (400 train / 100 val),
 # a 64-beam LiDAR (paper 128) and the native 1280x720 camera: KITTI difficulty reads the 2D
@@ -48,13 +49,15 @@ def worth_echoing(line: str) -> bool:
 
 
 def same_data(root: Path, args) -> bool:
-    """Whether ``root`` was generated with this seed, size and the benchmark's settings."""
+    """Whether ``root`` was generated with this seed, size, the benchmark's settings and the
+    simulator's current defaults (a changed default, e.g. the barrier mix, regenerates)."""
+    from rzdg.sim import SimConfig
     path = Path(root) / 'sim_config.json'
     if not path.is_file():
         return False
-    saved = json.loads(path.read_text())
-    want = dict(DATA, seed=args.seed, scenes=args.scenes, frames=args.frames)
-    return all(saved.get(k) == v for k, v in want.items())
+    want = SimConfig.from_preset('full', **dict(DATA, seed=args.seed, scenes=args.scenes,
+                                                frames=args.frames)).to_dict()
+    return json.loads(path.read_text()) == want
 
 
 def write_budget_config(work: Path, config: Path, minutes: float) -> Path:

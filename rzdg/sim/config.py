@@ -4,6 +4,8 @@ from __future__ import annotations
 import dataclasses
 from dataclasses import dataclass
 
+from rzdg.sim.barriers import DEFAULT_MIX, BarrierStyle
+
 PRESETS = ('full', 'small')
 
 
@@ -51,6 +53,8 @@ class SimConfig:
     # scene content
     compact: bool = False              # few objects close to the start (the 'small' preset)
     distractor_density: float = 1.0
+    barrier_mix: str = DEFAULT_MIX     # share of barrier groups per kind (rzdg.sim.barriers)
+    barrier_across_share: float = 0.25 # chance an element of a longitudinal row stands across
 
     def __post_init__(self):
         if self.preset not in PRESETS:
@@ -77,6 +81,7 @@ class SimConfig:
             raise ValueError(f'origin longitude {self.origin_lon_deg} out of [-180, 180]')
         if not 0 < self.hfov_deg < 170:
             raise ValueError(f'hfov_deg must be in (0, 170), got {self.hfov_deg}')
+        self.barrier_style()           # validates the mix and the across share
         if not self.lidar_vfov_min_deg < self.lidar_vfov_max_deg:
             raise ValueError('lidar_vfov_min_deg must be below lidar_vfov_max_deg')
 
@@ -107,6 +112,9 @@ class SimConfig:
             raise TypeError(f'unknown option(s) {sorted(unknown)}')
         values.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**values)
+
+    def barrier_style(self) -> BarrierStyle:
+        return BarrierStyle(self.barrier_mix, self.barrier_across_share)
 
     def to_dict(self) -> dict:
         return dataclasses.asdict(self)

@@ -122,7 +122,7 @@ def build_scene(config: SimConfig, index: int) -> Scene:
     dt = 1.0 / config.frame_rate_hz
     start_yaw = float(compass_deg_to_enu_yaw_rad(config.heading_deg))
     layout = make_layout(_rng(config, index, 0), start_yaw, config.frames * dt, config.compact,
-                         config.distractor_density)
+                         config.distractor_density, config.barrier_style())
     imu_to_enu = ego.true_trajectory(layout, config.frames, dt)
     look = _rng(config, index, 1)
     sun_az, sun_el = look.uniform(0, 2 * np.pi), np.radians(look.uniform(25, 65))

@@ -42,17 +42,6 @@ def make_object(cls, parts, x, y, yaw_rad, object_id=-1) -> SimObject:
 
 
 # ---------------------------------------------------------------- shapes (object frame)
-def barrier_shape(rng):
-    """Barrier board (Absperrschranke) 1.6 m long on two posts with feet, 1 m tall, 0.3 m deep."""
-    parts = [((0, 0, 0.875), (1.6, 0.04, 0.25), mat.BARRIER_BOARD)]
-    if rng.random() < 0.35:    # a second, lower board
-        parts.append(((0, 0, 0.45), (1.6, 0.04, 0.2), mat.BARRIER_BOARD))
-    for sx in (-0.7, 0.7):
-        parts.append(((sx, 0, 0.425), (0.05, 0.05, 0.65), mat.BARRIER_STAND))
-        parts.append(((sx, 0, 0.05), (0.12, 0.30, 0.10), mat.BARRIER_STAND))
-    return parts
-
-
 def beacon_shape(rng):
     """Road beacon (Leitbake): 0.25 m wide, 1 m tall striped panel on a foot; some carry a lamp."""
     parts = [((0, 0, 0.55), (0.25, 0.05, 0.9), mat.BEACON_PANEL),

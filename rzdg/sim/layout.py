@@ -10,7 +10,7 @@ Layouts, all on the ego's side of the road (right-hand traffic):
   along it, barriers along and across the work area.
 - ``enclosure``: a small work pit fenced by barriers on all four sides (optional extra).
 Spacings follow the RSA's order of magnitude: beacons 3-5 m apart in town tapers and 10-15 m on
-motorways, 5-25 m along the work area; barriers 1.6 m long, set end to end.
+motorways, 5-25 m along the work area; barriers (kinds in ``rzdg.sim.barriers``) end to end.
 """
 from __future__ import annotations
 
@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from shapely.geometry import LineString, Polygon
 
+from rzdg.sim import barriers
 from rzdg.sim import geometry as geo
 from rzdg.sim.road import LaneSpec, Road
 
@@ -132,22 +133,35 @@ def _beacon_line(place, rng, s_from, s_to, d_of_s, spacing):
         place.add('road_beacon', geo.beacon_shape(rng), s, float(d_of_s(s)), np.pi / 2, rng)
 
 
-def _barrier_row(place, rng, s_from, d, count):
-    """Barriers end to end along the road (length axis along s)."""
+def _barrier_row(place, rng, style, s_from, d, count, into=0.0):
+    """Barriers of one kind end to end along the road (length axis along s). With the style's
+    across share an element is turned across instead, reaching from the row into the work area
+    (side ``into``, +1 or -1 in d); 0 keeps every element along."""
+    kind = style.kind(rng)
+    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
     for i in range(count):
-        place.add('barrier', geo.barrier_shape(rng), s_from + 1.7 * (i + 0.5), d, 0.0, rng)
+        s = s_from + pitch * (i + 0.5)
+        if into and style.turned(rng):
+            half = barriers.LENGTH_M[kind] / 2
+            place.add('barrier', barriers.SHAPES[kind](rng), s, d + into * (half + 0.25),
+                      np.pi / 2, rng)
+        else:
+            place.add('barrier', barriers.SHAPES[kind](rng), s, d, 0.0, rng)
 
 
-def _barriers_across(place, rng, s, d_from, d_to):
-    """Transverse barriers (Querabsperrung) covering [d_from, d_to] at arc length s."""
+def _barriers_across(place, rng, style, s, d_from, d_to):
+    """Transverse barriers (Querabsperrung) of one kind covering [d_from, d_to] at arc length s."""
+    kind = style.kind(rng)
     width = abs(d_to - d_from)
-    count = max(1, int((width + 0.2) // 1.7))
+    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
+    count = max(1, int((width + 0.2) // pitch))
     step = np.sign(d_to - d_from) * width / count
     for i in range(count):
-        place.add('barrier', geo.barrier_shape(rng), s, d_from + step * (i + 0.5), np.pi / 2, rng)
+        place.add('barrier', barriers.SHAPES[kind](rng), s, d_from + step * (i + 0.5), np.pi / 2,
+                  rng)
 
 
-def lane_closure(place, rng, lanes, closed, s_zone, p, compact):
+def lane_closure(place, rng, style, lanes, closed, s_zone, p, compact):
     (taper, taper_gap, along_gap, work) = p
     w = lanes.lane_width_m
     d_lo, d_hi = -(closed + 1) * w, -closed * w
@@ -160,21 +174,22 @@ def lane_closure(place, rng, lanes, closed, s_zone, p, compact):
         s - s_zone) / l_taper, rng.uniform(*taper_gap))
     gap = rng.uniform(*along_gap)
     _beacon_line(place, rng, s_work + gap, s_work + l_work, lambda s: d_line, gap)
-    _barriers_across(place, rng, s_work + gap / 2, outer + sigma * 0.05, inner - sigma * 0.5)
-    _barrier_row(place, rng, s_work + gap / 2 + 2.0, inner - sigma * 0.9,
-                 int(rng.integers(2, 4) if compact else rng.integers(3, 11)))
+    _barriers_across(place, rng, style, s_work + gap / 2, outer + sigma * 0.05,
+                     inner - sigma * 0.5)
+    _barrier_row(place, rng, style, s_work + gap / 2 + 2.0, inner - sigma * 0.9,
+                 int(rng.integers(2, 4) if compact else rng.integers(3, 11)), into=-sigma)
     if not compact and rng.random() < 0.6:
         l_end = 0.5 * l_taper
         _beacon_line(place, rng, s_work + l_work + gap, s_work + l_work + gap + l_end,
                      lambda s: d_line + (d_start - d_line) * (s - s_work - l_work - gap) / l_end,
                      rng.uniform(*taper_gap))
     if not compact and rng.random() < 0.5:
-        _barriers_across(place, rng, s_work + l_work - 1.0, outer + sigma * 0.05,
+        _barriers_across(place, rng, style, s_work + l_work - 1.0, outer + sigma * 0.05,
                          inner - sigma * 0.5)
     return s_work + l_work
 
 
-def lane_shift(place, rng, lanes, shift_m, s_zone, l_taper, l_work, p, compact):
+def lane_shift(place, rng, style, lanes, shift_m, s_zone, l_taper, l_work, p, compact):
     (_, taper_gap, along_gap, _) = p
     edge = lanes.d_min
     shifts = [(s_zone, s_zone + l_taper, shift_m),
@@ -189,13 +204,13 @@ def lane_shift(place, rng, lanes, shift_m, s_zone, l_taper, l_work, p, compact):
         _beacon_line(place, rng, s_zone + l_taper + l_work, s_zone + 2 * l_taper + l_work, line,
                      rng.uniform(*taper_gap))
     s_work = s_zone + l_taper
-    _barriers_across(place, rng, s_work + 1.0, edge - 0.3, edge + shift_m - 0.2)
-    _barrier_row(place, rng, s_work + 3.0, edge + 0.2,
-                 int(rng.integers(2, 4) if compact else rng.integers(3, 12)))
+    _barriers_across(place, rng, style, s_work + 1.0, edge - 0.3, edge + shift_m - 0.2)
+    _barrier_row(place, rng, style, s_work + 3.0, edge + 0.2,
+                 int(rng.integers(2, 4) if compact else rng.integers(3, 12)), into=1.0)
     return s_zone + 2 * l_taper + l_work
 
 
-def shoulder(place, rng, lanes, s_zone, p, compact):
+def shoulder(place, rng, style, lanes, s_zone, p, compact):
     (taper, taper_gap, along_gap, work) = p
     edge = lanes.d_min
     l_taper, l_work = 0.4 * rng.uniform(*taper), rng.uniform(*work)
@@ -206,20 +221,25 @@ def shoulder(place, rng, lanes, s_zone, p, compact):
     _beacon_line(place, rng, s_zone + l_taper + gap, s_zone + l_taper + l_work,
                  lambda s: d_line, gap)
     d_row = edge - rng.uniform(0.8, 1.4)
-    _barriers_across(place, rng, s_zone + l_taper + gap / 2, d_row - 1.8, d_row + 0.1)
-    _barrier_row(place, rng, s_zone + l_taper + gap / 2 + 2.0, d_row,
-                 int(rng.integers(2, 4) if compact else rng.integers(4, 13)))
+    _barriers_across(place, rng, style, s_zone + l_taper + gap / 2, d_row - 1.8, d_row + 0.1)
+    _barrier_row(place, rng, style, s_zone + l_taper + gap / 2 + 2.0, d_row,
+                 int(rng.integers(2, 4) if compact else rng.integers(4, 13)), into=-1.0)
     return s_zone + l_taper + l_work
 
 
-def enclosure(place, rng, s_c, d_c):
+def enclosure(place, rng, style, s_c, d_c):
+    """A work pit fenced on all four sides by barriers of one kind."""
+    kind = style.kind(rng)
+    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
     nx, ny = int(rng.integers(1, 3)), int(rng.integers(1, 3))
-    half_x, half_y = nx * 0.85 + 0.15, ny * 0.85 + 0.15
+    half_x, half_y = nx * pitch / 2 + 0.3, ny * pitch / 2 + 0.3
     for side in (-1, 1):
-        _barrier_row(place, rng, s_c - nx * 0.85, d_c + side * half_y, nx)
+        for i in range(nx):
+            s = s_c - nx * pitch / 2 + pitch * (i + 0.5)
+            place.add('barrier', barriers.SHAPES[kind](rng), s, d_c + side * half_y, 0.0, rng)
         for j in range(ny):
-            place.add('barrier', geo.barrier_shape(rng), s_c + side * half_x,
-                      d_c - ny * 0.85 + 1.7 * (j + 0.5), np.pi / 2, rng)
+            place.add('barrier', barriers.SHAPES[kind](rng), s_c + side * half_x,
+                      d_c - ny * pitch / 2 + pitch * (j + 0.5), np.pi / 2, rng)
     if rng.random() < 0.7:
         place.add('road_beacon', geo.beacon_shape(rng), s_c - half_x - 1.5, d_c, np.pi / 2, rng)
 
@@ -277,7 +297,7 @@ def distractors(place, rng, lanes, s_from, s_to, s_zone, density):
 
 # ---------------------------------------------------------------- the scene
 def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
-                density: float) -> Layout:
+                density: float, style: barriers.BarrierStyle | None = None) -> Layout:
     """Draw road, roadwork zone(s) and distractors for a drive of ``duration_s``; the ego's
     path passes through (0, 0) at s = 0 with ENU yaw ``start_yaw_rad``."""
     kind = str(rng.choice(['town', 'rural', 'motorway'], p=[0.45, 0.3, 0.25]))
@@ -313,15 +333,15 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     path_xy, _ = road.point(path_s, layout.ego_offset(path_s))
     place = _Placer(road, LineString(path_xy).buffer(CORRIDOR_HALF_WIDTH_M))
     if zone == 'lane_closure':
-        s_end = lane_closure(place, rng, lanes, closed, s_zone, params, compact)
+        s_end = lane_closure(place, rng, style, lanes, closed, s_zone, params, compact)
     elif zone == 'lane_shift':
-        s_end = lane_shift(place, rng, lanes, *shift_args, params, compact)
+        s_end = lane_shift(place, rng, style, lanes, *shift_args, params, compact)
     else:
-        s_end = shoulder(place, rng, lanes, s_zone, params, compact)
+        s_end = shoulder(place, rng, style, lanes, s_zone, params, compact)
     if not compact and rng.random() < 0.5 and s_end + 15 < s_to:
         s_c = rng.uniform(s_end + 10, min(s_end + 50, s_to))
         d_c = lanes.lane_width_m / 2 if lanes.n_left else lanes.d_min - lanes.shoulder_m - 2.5
-        enclosure(place, rng, s_c, d_c)
+        enclosure(place, rng, style, s_c, d_c)
     targets = place.objects[:]
     for object_id, obj in enumerate(targets):
         obj.object_id = object_id

@@ -24,3 +24,26 @@ def publish_weights(ckpt, out, half: bool = False) -> Path:
     with atomic_path(out) as tmp:
         torch.save({'state_dict': weights, 'meta': meta}, tmp)
     return Path(out)
+
+
+RECORD_METRICS = ('AP3D_easy', 'AP3D_moderate', 'AP3D_hard', 'APBEV_moderate', 'geo',
+                  'ms_per_frame', 'mIoU', 'mAcc', 'per_class')
+
+
+def release_record(results: dict, model: str, weights_file: str) -> dict:
+    """What a released checkpoint's ``.json`` says: how it was trained (command, commit, seed,
+    data, machine, time) and its metrics, taken from the learning benchmark's results JSON."""
+    if model not in results.get('models', {}):
+        raise KeyError(f'no {model!r} entry in the results (have {sorted(results.get("models", {}))})')
+    entry = results['models'][model]
+    run = entry['run']
+    return dict(
+        what=f'{model} ({entry["config"]}) trained by the learning benchmark; weights only, '
+             f'loaded through the safe checkpoint path',
+        weights=weights_file, config=entry['config'], command=run['command'], seed=run['seed'],
+        data=run['data'], sim_config=run.get('sim_config'), machine=run['machine'],
+        train_commit=entry.get('train_commit'), train_minutes=entry.get('train_minutes'),
+        iterations=entry.get('iterations'),
+        metrics_source=f'benchmarks/results/learning.json (tools/test.py on these exact weights, '
+                       f'val split of seed {run["seed"]})',
+        metrics={k: entry[k] for k in RECORD_METRICS if k in entry})

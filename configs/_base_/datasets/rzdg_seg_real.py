@@ -49,5 +49,5 @@ val_dataloader = dict(
 test_dataloader = val_dataloader  # the paper reports on the val split (no separate test split)
 
 # per-class IoU and Acc plus aAcc / mIoU / mAcc, the numbers of the paper's segmentation table
-val_evaluator = dict(type='IoUMetric', iou_metrics=['mIoU'])
+val_evaluator = dict(type='RZDGIoUMetric', iou_metrics=['mIoU'])  # + per-class IoU / Acc
 test_evaluator = val_evaluator

@@ -6,7 +6,7 @@ voxel_size = [0.05, 0.05, 0.1]
 # the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_fusion.py); the sparse grid
 # is (z, y, x) = (4 / 0.1 + 1, 80 / 0.05, 70.4 / 0.05)
 fusion_range = [0, -40, -3, 70.4, 40, 1]
-beacon_size, barrier_size = [0.3, 0.36, 1.03], [1.6, 0.3, 1.0]   # [l, w, h], dataset stats
+beacon_size, barrier_size = [0.3, 0.36, 1.03], [2.14, 0.41, 1.29]   # [l, w, h], dataset stats
 ground_z = -1.95
 
 frozen_bn = dict(type='BN', requires_grad=False)

@@ -7,7 +7,7 @@ voxel_size = [0.12, 0.12, 4]
 # the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_lidar.py)
 pillar_range = [0, -39.36, -3, 69.12, 39.36, 1]
 # [l, w, h] mean per class (dataset statistics) and the bottom height of the boxes in LiDAR z
-beacon_size, barrier_size = [0.3, 0.36, 1.03], [1.6, 0.3, 1.0]
+beacon_size, barrier_size = [0.3, 0.36, 1.03], [2.14, 0.41, 1.29]
 ground_z = -1.95
 
 model = dict(

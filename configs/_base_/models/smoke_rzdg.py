@@ -12,4 +12,4 @@ model = dict(
             # (mean, std) of the camera depth of the boxes
             base_depth=(47.5, 19.0),
             # per class (l, h, w) mean: road_beacon, barrier
-            base_dims=((0.3, 1.03, 0.36), (1.6, 1.0, 0.3)))))
+            base_dims=((0.3, 1.03, 0.36), (2.14, 1.29, 0.41)))))
