@@ -4,9 +4,12 @@ import glob
 import json
 import os
 
+import numpy as np
 import pytest
 import torch
 from mmengine.config import Config
+from mmengine.hooks import Hook
+from mmengine.registry import HOOKS
 from mmengine.runner import Runner
 
 from cfg_fixture import retarget, shrink_for_cpu
@@ -56,6 +59,55 @@ def sim_checkpoint(sim_root, tmp_path_factory):
     return get
 
 
+MODEL_OUTPUTS = []
+
+
+@HOOKS.register_module(force=True)
+class _KeepModelOutputs(Hook):
+    """Keeps what the model returned in the test loop (boxes, scores, labels per frame)."""
+
+    def after_test_iter(self, runner, batch_idx, data_batch=None, outputs=None):
+        for sample in outputs:
+            pred = sample.pred_instances_3d
+            MODEL_OUTPUTS.append(dict(
+                sample_idx=sample.sample_idx,
+                camera=type(pred.bboxes_3d).__name__ == 'CameraInstance3DBoxes',
+                boxes=pred.bboxes_3d.tensor[:, :7].numpy().astype(np.float64),
+                scores=pred.scores_3d.numpy(), labels=pred.labels_3d.numpy()))
+
+
+def _kitti_rows(sample, lidar2cam, classes):
+    """The model's boxes as KITTI rows (location x y z, h w l, score, class), computed here with
+    numpy from the raw output: LiDAR bottom centres through the frame's lidar2cam."""
+    boxes = sample['boxes']
+    if sample['camera']:                     # x y z l h w ry, bottom centre
+        loc, hwl = boxes[:, :3], boxes[:, [4, 5, 3]]
+    else:                                    # x y z l w h yaw, bottom centre
+        loc = (np.c_[boxes[:, :3], np.ones(len(boxes))] @ np.array(lidar2cam).T)[:, :3]
+        hwl = boxes[:, [5, 4, 3]]
+    return [(l, d, float(s), classes[int(c)])
+            for l, d, s, c in zip(loc, hwl, sample['scores'], sample['labels'])]
+
+
+def _check_prediction_files(pred_dir, outputs, infos, classes):
+    """Every line of every frame's file is a distinct box the model returned for that frame."""
+    lines = 0
+    from rzdg.datasets.readers import read_label
+    for sample in outputs:
+        info = infos[sample['sample_idx']]
+        rows = _kitti_rows(sample, info['images']['CAM0']['lidar2cam'], classes)
+        used = set()
+        for obj in read_label(pred_dir / f'{info["frame_id"]}.txt', with_score=True):
+            hits = [i for i, (loc, hwl, score, cls) in enumerate(rows)
+                    if i not in used and cls == obj.cls and abs(score - obj.score) < 1e-4
+                    and np.abs(loc - obj.location_rect).max() < 1e-3
+                    and np.abs(hwl - obj.dims_hwl).max() < 1e-3]
+            assert hits, f'{obj} is not a box of the model output'
+            used.add(hits[0])
+            lines += 1
+    return lines
+
+
 @pytest.mark.parametrize('model', DETECTORS)
 @pytest.mark.parametrize('domain', ['sim', 'real'])
 def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint, tmp_path,
@@ -69,6 +121,12 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
 
     from tools.test import build_config, parse_args, run_test
     cfg = build_config(parse_args([config, str(ckpt), '--work-dir', str(tmp_path / 'test')]))
+    cfg.custom_hooks = [*cfg.custom_hooks, dict(type='_KeepModelOutputs')]
+    # a 2-iteration model scores everything near its prior (0.01): keep its boxes
+    for test_cfg in (cfg.model.get('test_cfg'), (cfg.model.get('test_cfg') or {}).get('pts')):
+        if test_cfg is not None and 'score_thr' in test_cfg:
+            test_cfg['score_thr'] = 0.0
+    MODEL_OUTPUTS.clear()
     metrics = run_test(shrink_for_cpu(retarget(cfg, sim_root)))
     assert 'RZDG/mAP_3D_AP40_moderate' in metrics and 'RZDG/mAP_BEV_AP11_moderate' in metrics
     assert {'geo/precision', 'geo/recall', 'geo/f1'} <= set(metrics)
@@ -77,10 +135,16 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
     assert 'road_beacon AP40' in out and 'geo-localization @1.00 m' in out
     saved = json.loads((tmp_path / 'test' / 'metrics.json').read_text())
     assert saved['geo/f1'] == pytest.approx(metrics['geo/f1'])
-    # per-frame predictions that tools/geoloc.py --pred reads
-    from rzdg.datasets.readers import read_imageset, read_label
-    for frame_id in read_imageset(sim_root / 'ImageSets' / 'val.txt'):
-        read_label(tmp_path / 'test' / 'predictions' / f'{frame_id}.txt', with_score=True)
+    # per-frame predictions that tools/geoloc.py --pred reads: the model's own boxes
+    from rzdg.datasets.readers import CLASSES
+    from rzdg.utils.safe_pickle import load_pickle
+    infos = load_pickle(sim_root / 'rzdg_infos_val.pkl')['data_list']
+    assert sorted(s['sample_idx'] for s in MODEL_OUTPUTS) == list(range(len(infos)))
+    pred_dir = tmp_path / 'test' / 'predictions'
+    assert sorted(p.stem for p in pred_dir.glob('*.txt')) == sorted(i['frame_id'] for i in infos)
+    lines = _check_prediction_files(pred_dir, MODEL_OUTPUTS, infos, CLASSES)
+    if model != 'smoke':   # SMOKE's head keeps scores > 0.25 (hard-coded): none yet
+        assert sum(len(s['scores']) for s in MODEL_OUTPUTS) > 0 and lines > 0
 
 
 @pytest.mark.parametrize('model', DETECTORS)
