@@ -1,9 +1,11 @@
 #!/usr/bin/env python
 """Benchmark of the geo-localization pipeline on synthetic scenes (no GPU, no torch needed).
 
-1. Speed: frames/s of tracking + fusion + transform (``localize_scene``, data in memory) on
-   one core at about 10 objects per frame (CPU time, so other load on the machine does not
-   count; wall time too).
+1. Speed: frames per CPU second (``time.process_time``, the process pinned to one core, best
+   of 5 passes) of the whole per-scene work, tracking + fusion + transform
+   (``localize_scene``, data in memory), and of the tracker alone, on noisy detections at
+   about 6 and about 10 detections per frame; ``--speed-json`` writes them with the machine
+   and commit (``benchmarks/results/geo_speed.json``).
 2. Accuracy: precision / recall / F1 at 1 m of every fusion x transform combination, for the
    default pipeline (world-frame tracker, smoothed headings) and the paper's (sensor-frame
    AB3DMOT settings, raw headings), under three conditions: GT boxes with exact poses, GT boxes
@@ -17,6 +19,7 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
 
     python tools/benchmark_geo.py [--source sim|synth] [--regime sim|real|both] [--scenes 8]
         [--seed 1000] [--data ROOT --split val] [--json out.json]
+        [--speed-only] [--speed-json benchmarks/results/geo_speed.json]
 """
 from __future__ import annotations
 
@@ -32,17 +35,24 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+import numpy as np  # noqa: E402
+
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from rzdg.datasets.readers import RZDGRoot  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.geo.noise import PRESETS, NoiseConfig  # noqa: E402
-from rzdg.geo.pipeline import (DEFAULT_FUSION, DEFAULT_TRANSFORM, evaluate,  # noqa: E402
-                               load_scene, localize_scene, scene_key_frames)
+from rzdg.geo.exact import SceneFrame  # noqa: E402
+from rzdg.geo.pipeline import (DEFAULT_FUSION, DEFAULT_TRANSFORM, _scene_boxes,  # noqa: E402
+                               evaluate, load_scene, localize_scene, scene_key_frames)
 from rzdg.geo.poses import DEFAULT_HEADING_Q  # noqa: E402
 from rzdg.geo.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.config import DEFAULT_TRACKER, PAPER_TRACKER  # noqa: E402
+from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
+from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
+
+REPO = Path(__file__).resolve().parents[1]
 
 # key-frame rates of the paper's data: sim 10 Hz, real 2 Hz (key frames of a 10 Hz drive here)
 REGIMES = {
@@ -53,6 +63,11 @@ CONDITIONS = {
     'gt': None,
     'gt+pose': NoiseConfig.parse('sim_pose'),
     'det+pose': NoiseConfig.parse('detector+sim_pose'),
+}
+# detection densities of the speed test: synthetic drives with denser or sparser roadwork
+DENSITIES = {
+    '~6 det/frame': dict(beacon_spacing_m=14.0, barrier_runs=2),
+    '~10 det/frame': dict(beacon_spacing_m=8.0, barrier_runs=3),
 }
 # (tracker config, heading smoothing): ours, and the paper's pipeline
 PIPELINES = {'default': (DEFAULT_TRACKER, DEFAULT_HEADING_Q), 'paper': (PAPER_TRACKER, 0.0)}
@@ -91,19 +106,72 @@ def score(scenes, tracker, fusion, transform, threshold_m=1.0) -> dict:
     return evaluate(preds, {s.scene: s.gt for s in scenes}, threshold_m)
 
 
-def speed(scenes, tracker, fusion, transform, repeats: int = 5) -> dict:
-    """Best of ``repeats`` passes over all scenes: frames per CPU second and per wall second."""
-    frames = sum(len(s.frames) for s in scenes)
-    objects = sum(len(f.boxes_cam) for s in scenes for f in s.frames)
+def _best_of(work, repeats: int):
     cpu = wall = float('inf')
     for _ in range(repeats):
         c0, w0 = time.process_time(), time.perf_counter()
-        for s in scenes:
-            localize_scene(s, tracker, fusion, transform)
+        work()
         cpu = min(cpu, time.process_time() - c0)
         wall = min(wall, time.perf_counter() - w0)
+    return cpu, wall
+
+
+def _tracker_inputs(scene, tracker_cfg):
+    """The per-frame inputs ``localize_scene`` feeds its tracker (timed apart from it)."""
+    geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
+    frame_idx, _, boxes, ranges = _scene_boxes(scene, geo, tracker_cfg['frame'] == 'world')
+    classes = np.concatenate([f.classes for f in scene.frames])
+    scores = np.concatenate([f.scores for f in scene.frames])
+    starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
+    return [dict(boxes=boxes[a:b], classes=classes[a:b], scores=scores[a:b],
+                 det_ids=np.arange(a, b), ranges=ranges[a:b], timestamp=f.timestamp_s)
+            for a, b, f in zip(starts[:-1], starts[1:], scene.frames)]
+
+
+def speed(scenes, tracker, fusion, transform, repeats: int = 5) -> dict:
+    """Best of ``repeats`` passes over all scenes: frames per CPU second and per wall second of
+    ``localize_scene`` (tracking + fusion + transform), and of the tracker alone."""
+    frames = sum(len(s.frames) for s in scenes)
+    objects = sum(len(f.boxes_cam) for s in scenes for f in s.frames)
+    cpu, wall = _best_of(lambda: [localize_scene(s, tracker, fusion, transform)
+                                  for s in scenes], repeats)
+    inputs = [_tracker_inputs(s, tracker) for s in scenes]
+    trk = RZDGTracker.from_config(tracker)
+    trk_cpu, _ = _best_of(lambda: [trk.track(seq) for seq in inputs], repeats)
     return dict(frames_per_cpu_s=frames / cpu, frames_per_wall_s=frames / wall,
+                tracker_frames_per_cpu_s=frames / trk_cpu,
                 objects_per_frame=objects / max(frames, 1), frames=frames)
+
+
+def pin_one_core():
+    """Run on one core (the first this process may use), where the OS allows it."""
+    if hasattr(os, 'sched_setaffinity'):
+        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
+
+
+def speed_report(tmp, seed: int, pipelines=tuple(PIPELINES), scenes: int = 4,
+                 repeats: int = 5) -> dict:
+    """Speed of the pipelines at each density of :data:`DENSITIES` (noisy detections and
+    poses, default heading smoothing), with where and how it was measured."""
+    pin_one_core()
+    rows = []
+    for label, overrides in DENSITIES.items():
+        root = synth_dataset(tmp, 'sim', scenes, seed + 1, **overrides)
+        data = load_all(root, 'all', CONDITIONS['det+pose'], DEFAULT_HEADING_Q)
+        for name in pipelines:
+            r = speed(data, PIPELINES[name][0], DEFAULT_FUSION, DEFAULT_TRANSFORM, repeats)
+            rows.append(dict(density=label, pipeline=name, fusion=DEFAULT_FUSION,
+                             transform=DEFAULT_TRANSFORM, **r))
+            print(f"{label:14s} {name:8s} {r['objects_per_frame']:5.1f} det/frame: "
+                  f"{r['frames_per_cpu_s']:7.0f} frames per CPU s (tracker alone "
+                  f"{r['tracker_frames_per_cpu_s']:.0f}; {r['frames_per_wall_s']:.0f} per "
+                  f"wall s)", flush=True)
+    return dict(machine=machine_description(), commit=git_commit(REPO),
+                numpy=np.__version__, seed=seed + 1, scenes=scenes, noise='detector+sim_pose',
+                timing=f'time.process_time, process pinned to one core, OMP/MKL/OpenBLAS 1 '
+                       f'thread, best of {repeats} passes over {scenes} synthetic scenes x 100 '
+                       f'key frames',
+                rows=rows)
 
 
 def fmt(r) -> str:
@@ -127,7 +195,12 @@ def main(argv=None):
     parser.add_argument('--conditions', nargs='+', default=list(CONDITIONS), choices=CONDITIONS)
     parser.add_argument('--pipelines', nargs='+', default=list(PIPELINES), choices=PIPELINES)
     parser.add_argument('--no-speed', action='store_true')
+    parser.add_argument('--speed-only', action='store_true', help='skip the accuracy part')
+    parser.add_argument('--speed-scenes', type=int, default=4)
+    parser.add_argument('--repeats', type=int, default=5, help='timed passes (best is kept)')
     parser.add_argument('--json', help='write all numbers here')
+    parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
+                                             '(e.g. benchmarks/results/geo_speed.json)')
     args = parser.parse_args(argv)
     source = args.source
     if source is None:
@@ -136,17 +209,13 @@ def main(argv=None):
     with tempfile.TemporaryDirectory(prefix='rzdg_geo_bench_') as tmp:
         if not args.no_speed:
             print('== speed: tracking + fusion + transform, one core, data in memory')
-            root = synth_dataset(tmp, 'sim', 4, args.seed + 1, beacon_spacing_m=8.0,
-                                 barrier_runs=3)
-            scenes = load_all(root, 'all', CONDITIONS['det+pose'], DEFAULT_HEADING_Q)
-            for name, (tracker, _) in PIPELINES.items():
-                r = speed(scenes, tracker, DEFAULT_FUSION, DEFAULT_TRANSFORM)
-                key = f'{name} tracker, {DEFAULT_FUSION}/{DEFAULT_TRANSFORM}'
-                report['speed'][key] = r
-                print(f"{key:40s} {r['frames_per_cpu_s']:7.0f} frames per CPU s "
-                      f"({r['frames_per_wall_s']:.0f} per wall s) at "
-                      f"{r['objects_per_frame']:.1f} objects/frame")
-        if args.data:
+            report['speed'] = speed_report(tmp, args.seed, args.pipelines, args.speed_scenes,
+                                           args.repeats)
+            if args.speed_json:
+                atomic_dump_json(args.speed_json, report['speed'])
+        if args.speed_only:
+            datasets = {}
+        elif args.data:
             datasets = {'data': Path(args.data)}
         else:
             make = sim_dataset if source == 'sim' else synth_dataset
