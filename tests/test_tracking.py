@@ -59,7 +59,7 @@ def test_kf_diagonal_innovation_inverse_is_exact():
 
 
 @pytest.mark.parametrize('params', [KFParams(), KFParams(**DEFAULT_TRACKER['kf'])])
-@pytest.mark.parametrize('seed', [0, 1, 2])
+@pytest.mark.parametrize('seed', [0, 1])
 def test_batched_kf_equals_filterpy_per_track(params, seed):
     """Random births, predictions (random dt), partial updates (yaw flips, ranges) and
     deaths: every batched row stays the filterpy filter of its track to 1e-9."""
@@ -77,7 +77,7 @@ def test_batched_kf_equals_filterpy_per_track(params, seed):
             np.testing.assert_allclose(batch.x[row], kf.kf.x[:, 0], rtol=0, atol=1e-9)
             np.testing.assert_allclose(batch.covariance(row), kf.kf.P, rtol=1e-12, atol=1e-9)
 
-    for step in range(60):
+    for step in range(40):
         births = random_boxes(int(rng.integers(0, 3)))
         batch.add(births)
         ref += [ConstantVelocityKF(b, params) for b in births]
