@@ -160,6 +160,8 @@ def test_code_in_an_info_file_is_refused_unless_trusted(payload, tmp_path, monke
 def test_datasets_and_gt_sampler_refuse_untrusted_info_files(sim_root, tmp_path, monkeypatch):
     from mmdet3d.datasets.transforms import ObjectSample  # noqa: F401
     from mmdet3d.registry import TRANSFORMS
+    from mmengine.registry import DefaultScope
+
     from rzdg.datasets.rzdg_dataset import RZDGDataset
     monkeypatch.delenv(TRUST_ENV, raising=False)
     evil = _evil_info(tmp_path / 'rzdg_infos_train.pkl')
@@ -172,8 +174,10 @@ def test_datasets_and_gt_sampler_refuse_untrusted_info_files(sim_root, tmp_path,
         sample_groups=dict(road_beacon=1, barrier=1),
         points_loader=dict(type='LoadPointsFromFile', coord_type='LIDAR', load_dim=4,
                            use_dim=4)))
-    with pytest.raises(UnsafePickleError, match='refusing to unpickle posix.getcwd'):
-        TRANSFORMS.build(sampler)
     good = dict(sampler, db_sampler=dict(sampler['db_sampler'],
                                          info_path=str(sim_root / 'rzdg_dbinfos_train.pkl')))
-    assert TRANSFORMS.build(good).db_sampler.db_infos
+    # mmdet3d's scope explicitly: an earlier test's Runner may have left another one current
+    with DefaultScope.overwrite_default_scope('mmdet3d'):
+        with pytest.raises(UnsafePickleError, match='refusing to unpickle posix.getcwd'):
+            TRANSFORMS.build(sampler)
+        assert TRANSFORMS.build(good).db_sampler.db_infos

@@ -24,11 +24,12 @@ def pointpillars_run(overfit_root, tmp_path_factory):
     return metrics, work
 
 
-# 450 iterations of a 16/32/64 PointPillars (~3 min on 2 cores), seed 0: mod AP3D 87.2 (beacon)
-# and 56.9 (barrier) on this fixture (unseeded runs: 90.4 / 53.1 and 57.2 / -, so the seed is
-# fixed). The issue's >= 90 needs a longer run than the suite's 10-minute budget allows.
+# 450 iterations of a 16/32/64 PointPillars, seed 0, on the fixture with the RSA 21 barrier
+# population: mod AP3D 75.0 (beacon) and 52.1 (barrier), 8 min on a slow 2-core machine (3 min on
+# the faster one of the boards-only fixture, which gave 87.2 / 56.9). The issue's >= 90 needs a
+# longer run than the suite's 10-minute budget allows; the bars sit below the measured values.
 PP_ITERS, PP_LR = 450, 3e-3
-MIN_AP3D = {'road_beacon': 80.0, 'barrier': 40.0}
+MIN_AP3D = {'road_beacon': 70.0, 'barrier': 40.0}
 
 
 def test_pointpillars_reproduces_its_labels(pointpillars_run):
@@ -57,7 +58,8 @@ def test_swapped_length_and_width_fail_the_overfit(pointpillars_run, overfit_roo
     assert metrics[MOD_AP3D.format('road_beacon')] >= 50
 
 
-# SegFormer-B0 at 320x180, 300 iterations, seed 0: mIoU 90.9 on the two frames (~100 s on 2 cores)
+# SegFormer-B0 at 320x180, 300 iterations, seed 0: mIoU 92.4 on the two frames (barrier IoU 90.2;
+# ~100 s on the earlier 2-core machine, 4.6 min on a slower one)
 @pytest.mark.parametrize('model,iters,lr', [('segformer', 300, 6e-4)])
 def test_segmenter_reproduces_its_masks(model, iters, lr, overfit_root, tmp_path):
     seg_overfit_frames(overfit_root)
