@@ -127,10 +127,8 @@ def paper_comparison(stats) -> str:
         ours = stats.get(cls, {})
         rows = [('this', ours)] + [(name, figs[cls]) for name, figs in PAPER_FIGURES.items()]
         for name, row in rows:
-            per_obj = row.get('mask_px_per_object')
-            if per_obj is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
-                per_obj = row['mask_px_per_frame'] / row['objects_per_frame']
-            cells = [row.get('objects_per_frame'), row.get('mask_px_per_frame'), per_obj]
+            cells = [row.get('objects_per_frame'), row.get('mask_px_per_frame'),
+                     _px_per_object(row)]
             lines.append(f'{cls:14s}{name:14s}' + ''.join(
                 f'{"-" if v is None else f"{v:,.0f}" if v >= 100 else f"{v:.2f}":>{w}s}'
                 for v, w in zip(cells, (14, 15, 11))))
@@ -140,16 +138,18 @@ def paper_comparison(stats) -> str:
     return '\n'.join(lines)
 
 
+def _px_per_object(row):
+    """Mask pixels per object: measured, or per frame over objects per frame (paper figures)."""
+    value = row.get('mask_px_per_object')
+    if value is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
+        value = row['mask_px_per_frame'] / row['objects_per_frame']
+    return value
+
+
 def _px_ratio(stats):
     """Barrier over road-beacon mask pixels per object, rounded; None without masks."""
-    per_obj = []
-    for cls in ('barrier', 'road_beacon'):
-        row = stats.get(cls, {})
-        value = row.get('mask_px_per_object')
-        if value is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
-            value = row['mask_px_per_frame'] / row['objects_per_frame']
-        per_obj.append(value)
-    return None if None in per_obj or not per_obj[1] else round(per_obj[0] / per_obj[1], 2)
+    barrier, beacon = (_px_per_object(stats.get(c, {})) for c in ('barrier', 'road_beacon'))
+    return None if barrier is None or not beacon else round(barrier / beacon, 2)
 
 
 def main(argv=None):

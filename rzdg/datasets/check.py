@@ -9,24 +9,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rzdg.datasets.readers import RZDGFormatError, RZDGRoot, read_imageset, read_mask
+from rzdg.datasets.readers import (RZDGFormatError, RZDGRoot, read_image_size, read_imageset,
+                                   read_mask)
 
 _INFO_NAME = re.compile(r'rzdg_infos_(\w+)\.pkl$')
-
-
-def decode_image(path) -> tuple[int, int]:
-    """Decode every pixel of an image (a truncated PNG has a valid header); (height, width)."""
-    from PIL import Image, UnidentifiedImageError
-    path = Path(path)
-    if not path.is_file():
-        raise RZDGFormatError(path, 'missing file')
-    try:
-        with Image.open(path) as img:
-            img.load()
-            width, height = img.size
-    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as err:
-        raise RZDGFormatError(path, f'image does not decode ({err})') from None
-    return height, width
 
 
 def check_frame(root: RZDGRoot, frame_id: str, points=None):
@@ -35,7 +21,7 @@ def check_frame(root: RZDGRoot, frame_id: str, points=None):
     ``points``: the scan if the caller has already read it."""
     root.calib(frame_id)
     root.pose(frame_id)
-    height, width = decode_image(root.path(frame_id, 'image_0'))
+    height, width = read_image_size(root.path(frame_id, 'image_0'), decode=True)
     mask_path = root.path(frame_id, 'mask_0')
     if mask_path.is_file():
         mask = read_mask(mask_path)

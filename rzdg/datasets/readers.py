@@ -218,17 +218,24 @@ def read_image(path) -> np.ndarray:
     return img[..., ::-1].copy()
 
 
-def read_image_size(path) -> tuple[int, int]:
-    """(height, width) of an image from its header, without decoding the pixels."""
+def read_image_size(path, decode: bool = False) -> tuple[int, int]:
+    """(height, width) of an image from its header; ``decode`` also decodes every pixel (a
+    truncated PNG has a valid header)."""
     from PIL import Image, UnidentifiedImageError
     path = Path(path)
     if not path.is_file():
         raise RZDGFormatError(path, 'missing file')
     try:
         with Image.open(path) as img:
+            if decode:
+                img.load()
             width, height = img.size
-    except UnidentifiedImageError:
-        raise RZDGFormatError(path, 'not a readable image') from None
+    except (UnidentifiedImageError, OSError, SyntaxError, ValueError) as err:
+        if decode:
+            raise RZDGFormatError(path, f'image does not decode ({err})') from None
+        if isinstance(err, UnidentifiedImageError):
+            raise RZDGFormatError(path, 'not a readable image') from None
+        raise
     return height, width
 
 

@@ -80,6 +80,11 @@ SHAPES = {'board': lambda rng: board_shape(rng, 1), 'double_board': lambda rng: 
 LENGTH_M = {'board': 1.6, 'double_board': 1.6, 'wall': 2.0, 'fence': 3.45}   # longest variant
 
 
+def pitch_m(kind: str) -> float:
+    """Distance between the centres of elements of ``kind`` set end to end."""
+    return LENGTH_M[kind] + GAP_M
+
+
 class BarrierStyle:
     """Draws the kind of each barrier group from the mix and turns elements of longitudinal
     rows across the lane with probability ``across_share``."""

@@ -138,7 +138,7 @@ def _barrier_row(place, rng, style, s_from, d, count, into=0.0):
     across share an element is turned across instead, reaching from the row into the work area
     (side ``into``, +1 or -1 in d); 0 keeps every element along."""
     kind = style.kind(rng)
-    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
+    pitch = barriers.pitch_m(kind)
     for i in range(count):
         s = s_from + pitch * (i + 0.5)
         if into and style.turned(rng):
@@ -153,7 +153,7 @@ def _barriers_across(place, rng, style, s, d_from, d_to):
     """Transverse barriers (Querabsperrung) of one kind covering [d_from, d_to] at arc length s."""
     kind = style.kind(rng)
     width = abs(d_to - d_from)
-    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
+    pitch = barriers.pitch_m(kind)
     count = max(1, int((width + 0.2) // pitch))
     step = np.sign(d_to - d_from) * width / count
     for i in range(count):
@@ -230,7 +230,7 @@ def shoulder(place, rng, style, lanes, s_zone, p, compact):
 def enclosure(place, rng, style, s_c, d_c):
     """A work pit fenced on all four sides by barriers of one kind."""
     kind = style.kind(rng)
-    pitch = barriers.LENGTH_M[kind] + barriers.GAP_M
+    pitch = barriers.pitch_m(kind)
     nx, ny = int(rng.integers(1, 3)), int(rng.integers(1, 3))
     half_x, half_y = nx * pitch / 2 + 0.3, ny * pitch / 2 + 0.3
     for side in (-1, 1):
