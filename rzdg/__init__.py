@@ -24,7 +24,8 @@ _REGISTERING_MODULES = (
     'rzdg.evaluation.geo_metric',       # RZDGGeoMetric (mmdet3d)
     'rzdg.evaluation.seg_metric',       # RZDGIoUMetric (mmseg)
     'rzdg.tracking',                    # tracker (mmengine)
-    'rzdg.engine',                      # InferenceTimeHook (mmengine)
+    'rzdg.engine',                      # InferenceTimeHook, TrainBudgetHook (mmengine)
+    'rzdg.models',                      # FlatBNPillarFeatureNet (mmdet3d)
 )
 
 

@@ -15,7 +15,7 @@ DETECTORS = ('pointpillars', 'smoke', 'mvxnet')
 SEGMENTERS = ('deeplabv3plus', 'swin', 'segformer')
 
 
-def _toy_runner(tmp_path, hooks, max_iters=50):
+def _toy_runner(tmp_path, hooks, max_iters=50, param_scheduler=None):
     from mmengine.model import BaseModel
     from mmengine.runner import Runner
 
@@ -29,12 +29,13 @@ def _toy_runner(tmp_path, hooks, max_iters=50):
 
     # the detectors' scope: a Runner leaves its scope current for registry builds after it
     return Runner(model=Toy(), work_dir=str(tmp_path), default_scope='mmdet3d',
-                  train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 8, batch_size=2,
+                  # one epoch longer than the run: mmengine's loop sleeps 2 s at each epoch end
+                  train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 200, batch_size=2,
                                         sampler=dict(type='DefaultSampler', shuffle=False),
                                         collate_fn=dict(type='default_collate')),
                   optim_wrapper=dict(optimizer=dict(type='SGD', lr=0.1)),
                   train_cfg=dict(type='IterBasedTrainLoop', max_iters=max_iters),
-                  custom_hooks=hooks,
+                  custom_hooks=hooks, param_scheduler=param_scheduler,
                   default_hooks=dict(checkpoint=dict(type='CheckpointHook', interval=1000,
                                                      by_epoch=False, save_last=True)))
 
@@ -51,6 +52,26 @@ def test_train_budget_hook_ends_training_and_saves_the_last_iteration(tmp_path, 
     assert runner.message_hub.get_info('train_budget_stopped_at') == 4
 
 
+def test_train_budget_hook_fits_the_schedule_to_the_budget(tmp_path, monkeypatch):
+    """A 50-iteration cosine schedule at 30 s/iter in a 10-min budget: the hook shrinks loop and
+    scheduler alike, so training ends by itself with the learning rate at its minimum."""
+    import rzdg.engine.train_budget_hook as mod
+    clock = iter(range(0, 100_000, 30))
+    monkeypatch.setattr(mod.time, 'monotonic', lambda: next(clock))
+    cosine = dict(type='CosineAnnealingLR', T_max=50, begin=0, end=50, eta_min=1e-4,
+                  by_epoch=False)
+    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=10.0, fit_schedule=True,
+                                         calibrate_iters=3)], param_scheduler=[cosine])
+    runner.train()
+    fitted = runner.message_hub.get_info('train_budget_fitted_iters')
+    assert 15 <= fitted <= 20, fitted
+    assert runner.iter == fitted                       # ended by the schedule, not the hard stop
+    assert runner.message_hub.get_info('train_budget_stopped_at') is None
+    scheduler = runner.param_schedulers[0]
+    assert (scheduler.end, scheduler.T_max) == (fitted, fitted)
+    assert runner.optim_wrapper.get_lr()['lr'][0] < 0.01 * 0.1   # the cosine completed
+
+
 def test_train_budget_hook_rejects_a_non_positive_budget():
     from rzdg.engine import TrainBudgetHook
     with pytest.raises(ValueError, match='minutes'):
@@ -60,7 +81,7 @@ def test_train_budget_hook_rejects_a_non_positive_budget():
 def test_budget_config_inherits_the_recipe(tmp_path):
     path = lb.write_budget_config(tmp_path, 'configs/pointpillars_rzdg_sim_cpu.py', 12.5)
     cfg = Config.fromfile(str(path))
-    assert cfg.custom_hooks == [dict(type='TrainBudgetHook', minutes=12.5)]
+    assert cfg.custom_hooks == [dict(type='TrainBudgetHook', minutes=12.5, fit_schedule=True)]
     assert cfg.train_dataloader.batch_size == 4
 
 

@@ -13,7 +13,10 @@ ground_z = -1.95
 model = dict(
     data_preprocessor=dict(voxel_layer=dict(
         point_cloud_range=pillar_range, voxel_size=voxel_size, max_voxels=(20000, 40000))),
-    voxel_encoder=dict(voxel_size=voxel_size, point_cloud_range=pillar_range),
+    # mmdet3d's PillarFeatureNet with its BN on a flat view: same weights and outputs, ~3x
+    # faster pillar net on CPU (rzdg/models/pillar_encoder.py)
+    voxel_encoder=dict(type='FlatBNPillarFeatureNet', voxel_size=voxel_size,
+                       point_cloud_range=pillar_range),
     middle_encoder=dict(output_shape=[656, 576]),   # (y, x) = 78.72 / 0.12, 69.12 / 0.12
     bbox_head=dict(
         num_classes=2,

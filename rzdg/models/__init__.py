@@ -1,0 +1,4 @@
+"""Model components RZDG adds to mmdet3d's (registered in mmdet3d's MODELS on import)."""
+from .pillar_encoder import FlatBNPillarFeatureNet
+
+__all__ = ['FlatBNPillarFeatureNet']
