@@ -102,6 +102,10 @@ def test_summary_and_tables_carry_the_test_metrics():
         for lv in ('easy', 'moderate', 'hard'))}
     metrics['inference_ms_per_frame'] = 80.0
     curve = {'train': [{'iter': 1500, 'loss': 0.3}], 'val': []}
+    assert lb.summarise('pointpillars', metrics, curve, 44.0, iterations=1172)['iterations'] == 1172
+    assert lb.checkpoint_iterations('work/train/iter_1172.pth') == 1172
+    with pytest.raises(ValueError, match='iter_N'):
+        lb.checkpoint_iterations('work/train/epoch_3.pth')
     entry = lb.summarise('pointpillars', metrics, curve, 44.0)
     assert entry['AP3D_moderate'] == {'road_beacon': 1.0, 'barrier': 7.0}
     assert entry['APBEV_hard'] == {'road_beacon': 5.0, 'barrier': 11.0}

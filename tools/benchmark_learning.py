@@ -114,7 +114,8 @@ def train_and_test(model: str, data: Path, args) -> dict:
         lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
                               'data': str(data), 'commit': train_commit})
     # the released weights (float16, no optimizer state) are what gets evaluated and reported
-    ckpt = publish_weights(lb.last_checkpoint(work / 'train'),
+    trained = lb.last_checkpoint(work / 'train')
+    ckpt = publish_weights(trained,
                            work / f'{model}_weights_fp16.pth', half=True)
     _run([sys.executable, 'tools/test.py', config, ckpt, '--work-dir', work / 'test',
           '--data-root', data], log)
@@ -122,7 +123,8 @@ def train_and_test(model: str, data: Path, args) -> dict:
     curve = lb.read_curve(work / 'train')
     title = f'{model} ({spec["config"]}), seed {args.seed}'
     pictures.plot_curve(curve, work / 'learning_curve.png', title)
-    result = lb.summarise(model, metrics, curve, train_min)
+    result = lb.summarise(model, metrics, curve, train_min,
+                          iterations=lb.checkpoint_iterations(trained))
     preds = work / 'test' / 'predictions'
     if spec['kind'] == 'seg':
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)

@@ -71,6 +71,14 @@ def write_budget_config(work: Path, config: Path, minutes: float) -> Path:
     return path
 
 
+def checkpoint_iterations(path: Path) -> int:
+    """The iteration count mmengine names an iteration checkpoint by (``iter_N.pth``)."""
+    stem = Path(path).stem
+    if not stem.startswith('iter_') or not stem[5:].isdigit():
+        raise ValueError(f'{path}: not an iteration checkpoint (iter_N.pth)')
+    return int(stem[5:])
+
+
 def last_checkpoint(train_dir: Path) -> Path:
     """The checkpoint mmengine recorded last in ``train_dir``."""
     record = Path(train_dir) / 'last_checkpoint'
@@ -102,10 +110,13 @@ METRIC_KEYS = {'AP3D': '3D_AP40', 'APBEV': 'BEV_AP40'}
 LEVELS = ('easy', 'moderate', 'hard')
 
 
-def summarise(model: str, metrics: dict, curve: dict, train_min: float) -> dict:
-    """One model's entry of summary.json from tools/test.py's metrics and the learning curve."""
-    out = {'train_minutes': round(train_min, 2),
-           'iterations': curve['train'][-1]['iter'] if curve['train'] else 0,
+def summarise(model: str, metrics: dict, curve: dict, train_min: float,
+              iterations: int | None = None) -> dict:
+    """One model's entry of summary.json from tools/test.py's metrics and the learning curve;
+    ``iterations``: those the evaluated checkpoint was trained for (else the curve's last)."""
+    if iterations is None:
+        iterations = curve['train'][-1]['iter'] if curve['train'] else 0
+    out = {'train_minutes': round(train_min, 2), 'iterations': iterations,
            'ms_per_frame': metrics.get('inference_ms_per_frame')}
     if MODELS[model]['kind'] == 'seg':
         out['mIoU'] = metrics.get('mIoU')

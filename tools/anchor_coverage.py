@@ -1,0 +1,120 @@
+"""How well an anchor-based LiDAR config's anchors cover a split's ground truth.
+
+    python tools/anchor_coverage.py configs/pointpillars_rzdg_sim_cpu.py --data-root DIR \
+        [--split train] [--max-frames 200] [--json OUT]
+
+Per class: the share of GT boxes (inside the anchor range) whose best anchor IoU, by the config's
+own assigner IoU calculator, is below the assigner's ``min_pos_iou`` (such a box gets no positive
+anchor unless it is some anchor's best match) and below ``pos_iou_thr``, split by box length and
+by yaw. Used to size anchors and assigner thresholds; run it on a tuning seed.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO))
+
+
+def parse_args(argv=None):
+    p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+    p.add_argument('config')
+    p.add_argument('--data-root', required=True, type=Path)
+    p.add_argument('--split', default='train')
+    p.add_argument('--max-frames', type=int, default=200)
+    p.add_argument('--json', type=Path, help='also write the table as JSON')
+    return p.parse_args(argv)
+
+
+def build_parts(cfg):
+    """The head's anchor generator, the feature map size and the per-class assigners."""
+    from mmdet3d.registry import TASK_UTILS
+    model = cfg.model
+    head = model.get('bbox_head') or model.pts_bbox_head
+    train_cfg = model.get('train_cfg') or {}
+    assigners = train_cfg.get('assigner') or train_cfg.get('pts', {}).get('assigner')
+    assigners = assigners if isinstance(assigners, list) else [assigners]
+    voxel = model.data_preprocessor.voxel_layer
+    pc_range, size = voxel.point_cloud_range, voxel.voxel_size
+    nx = round((pc_range[3] - pc_range[0]) / size[0])
+    ny = round((pc_range[4] - pc_range[1]) / size[1])
+    stride = 2     # SECOND / PointPillars heads predict at half the BEV grid
+    generator = TASK_UTILS.build(head.anchor_generator)
+    featmap = (ny // stride, nx // stride)
+    return generator, featmap, assigners, list(head.anchor_generator.ranges)
+
+
+def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
+    import torch
+    from mmdet3d.registry import TASK_UTILS
+    from rzdg.datasets.readers import CLASSES
+    from rzdg.utils.safe_pickle import load_pickle
+    generator, featmap, assigners, ranges = build_parts(cfg)
+    anchors = generator.grid_anchors([featmap])[0]   # (..., ranges * sizes, rotations, 7)
+    per_range = anchors.shape[-3] // len(ranges)      # one anchor range per class
+    infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
+    out = {}
+    for c, name in enumerate(CLASSES):
+        cls_anchors = anchors[..., c * per_range:(c + 1) * per_range, :, :].reshape(-1, 7)
+        calc = TASK_UTILS.build(assigners[c]['iou_calculator'])
+        rows = []
+        for info in infos:
+            boxes = [i['bbox_3d'] for i in info['instances'] if i['bbox_label_3d'] == c]
+            if not boxes:
+                continue
+            boxes = torch.tensor(boxes, dtype=torch.float32)
+            lo, hi = ranges[c][:2], ranges[c][3:5]
+            inside = ((boxes[:, 0] >= lo[0]) & (boxes[:, 0] < hi[0]) &
+                      (boxes[:, 1] >= lo[1]) & (boxes[:, 1] < hi[1]))
+            boxes = boxes[inside]
+            if len(boxes):
+                best = calc(boxes, cls_anchors).max(dim=1).values
+                rows.append(np.c_[boxes[:, 3].numpy(), boxes[:, 6].numpy(), best.numpy()])
+        if not rows:
+            continue
+        table = np.concatenate(rows)
+        out[name] = summarize(table, assigners[c])
+    return out
+
+
+def summarize(table: np.ndarray, assigner: dict) -> dict:
+    length, yaw, best = table.T
+    yaw_deg = np.degrees(np.abs((yaw + np.pi / 2) % np.pi - np.pi / 2))   # 0..90 from x
+    thr = {'min_pos_iou': assigner['min_pos_iou'], 'pos_iou_thr': assigner['pos_iou_thr']}
+
+    def shares(mask):
+        return {'n': int(mask.sum()), 'median_best_iou': float(np.median(best[mask])),
+                **{f'below_{k}': float(np.mean(best[mask] < v)) for k, v in thr.items()}}
+    by_length = {f'{lo:g}-{hi:g} m': (length >= lo) & (length < hi)
+                 for lo, hi in ((0, 1.2), (1.2, 1.9), (1.9, 2.6), (2.6, 9))}
+    by_yaw = {f'{lo}-{hi} deg': (yaw_deg >= lo) & (yaw_deg < hi + (hi == 90))
+              for lo, hi in ((0, 15), (15, 35), (35, 55), (55, 75), (75, 90))}
+    return {'all': shares(np.ones_like(best, bool)),
+            'by_length': {k: shares(m) for k, m in by_length.items() if m.any()},
+            'by_yaw': {k: shares(m) for k, m in by_yaw.items() if m.any()}}
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    import rzdg  # noqa: F401  (registers RZDG's modules)
+    from tools.train import build_config, parse_args as train_args
+    cfg = build_config(train_args([args.config, '--data-root', str(args.data_root)]))
+    result = coverage(cfg, args.data_root, args.split, args.max_frames)
+    for name, row in result.items():
+        print(f'{name}: {row["all"]}')
+        for group in ('by_length', 'by_yaw'):
+            for key, value in row[group].items():
+                print(f'  {key:>12}: {value}')
+    if args.json:
+        from rzdg.utils.io import atomic_write_text
+        atomic_write_text(args.json, json.dumps(result, indent=1))
+    return result
+
+
+if __name__ == '__main__':
+    main()
