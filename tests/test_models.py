@@ -24,7 +24,12 @@ def test_flat_bn_pillar_net_equals_mmdet3d_pillar_net():
                   point_cloud_range=[0, -15.36, -3, 46.08, 15.36, 1])
     torch.manual_seed(0)
     ref = PillarFeatureNet(**kwargs)
+    after_ref = torch.rand(1)
+    torch.manual_seed(0)
     flat = MODELS.build(dict(type='FlatBNPillarFeatureNet', **kwargs))
+    # a seeded model initialises as with mmdet3d's class: same weights, same RNG draws after
+    assert torch.equal(torch.rand(1), after_ref)
+    assert all(torch.equal(v, ref.state_dict()[k]) for k, v in flat.state_dict().items())
     ref.pfn_layers[0].norm.weight.data.uniform_(0.5, 1.5)   # non-trivial BN affine parameters
     ref.pfn_layers[0].norm.bias.data.fill_(0.1)
     flat.load_state_dict(ref.state_dict())                   # strict: the same keys

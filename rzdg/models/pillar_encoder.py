@@ -37,11 +37,9 @@ class FlatBNPFNLayer(PFNLayer):
 class FlatBNPillarFeatureNet(PillarFeatureNet):
     """``PillarFeatureNet`` built from :class:`FlatBNPFNLayer` (same arguments, same weights)."""
 
-    def __init__(self, *args, norm_cfg: dict = dict(type='BN1d', eps=1e-3, momentum=0.01),
-                 mode: str = 'max', **kwargs):
-        super().__init__(*args, norm_cfg=norm_cfg, mode=mode, **kwargs)
-        self.pfn_layers = torch.nn.ModuleList(
-            FlatBNPFNLayer(layer.linear.in_features,
-                           layer.units if layer.last_vfe else 2 * layer.units,
-                           norm_cfg=norm_cfg, last_layer=layer.last_vfe, mode=layer.mode)
-            for layer in self.pfn_layers)
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        # the built layers keep their parameters (and the RNG draws that made them, so a seeded
+        # run initialises as with mmdet3d's class); only their forward changes
+        for layer in self.pfn_layers:
+            layer.__class__ = FlatBNPFNLayer
