@@ -5,7 +5,7 @@ VENV := .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip --disable-pip-version-check
 STAMP := $(VENV)/.rzdg-setup
-REQS := requirements/build.txt requirements/torch.txt requirements/mmcv.txt \
+REQS := requirements.txt requirements/build.txt requirements/torch.txt requirements/mmcv.txt \
         requirements/runtime.txt requirements/nodeps.txt setup.py
 # mmcv's C++ build: 2 jobs fit the 2-core / 24 GiB machines this project targets.
 MAX_JOBS ?= 2
@@ -26,7 +26,7 @@ $(STAMP): $(REQS)
 		echo "[setup] building mmcv 2.1.0 with C++ ops from source"; \
 		MMCV_WITH_OPS=1 MAX_JOBS=$(MAX_JOBS) $(PIP) install --no-build-isolation -r requirements/mmcv.txt; \
 	fi
-	$(PIP) install -q -r requirements/runtime.txt
+	$(PIP) install -q -r requirements.txt  # runtime.txt, keeping torch's and mmcv's pins
 	$(PIP) install -q --no-deps -r requirements/nodeps.txt
 	$(PIP) install -q --no-deps --no-build-isolation -e .
 	$(PY) -c "import rzdg; rzdg.check_stack()"

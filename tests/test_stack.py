@@ -25,3 +25,17 @@ def test_compat_layer_applied():
     from rzdg.compat.checkpoint import load_checkpoint_file
     assert getattr(scatter_points.dynamic_scatter, '_rzdg_cpu_path', False)
     assert CheckpointLoader._schemes[''] is load_checkpoint_file
+
+
+def test_requirements_txt_is_satisfied_by_the_installed_stack():
+    """The hand-install file resolves, offline, to exactly what `make setup` installed."""
+    import subprocess
+    import sys
+    from pathlib import Path
+    root = Path(__file__).resolve().parents[1]
+    result = subprocess.run(
+        [sys.executable, '-m', 'pip', 'install', '--disable-pip-version-check', '--dry-run',
+         '--no-index', '-r', str(root / 'requirements.txt')],
+        capture_output=True, text=True, cwd=root)
+    assert result.returncode == 0, result.stderr
+    assert 'Would install' not in result.stdout, result.stdout
