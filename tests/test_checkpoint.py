@@ -10,7 +10,7 @@ from mmengine.registry import DATASETS, METRICS, MODELS
 from mmengine.runner import Runner
 from torch.utils.data import Dataset
 
-import rzdg  # noqa: F401  (checkpoint compat layer)
+import rzdg.openmmlab  # noqa: F401  (checkpoint compat layer)
 from rzdg.compat.checkpoint import TRUST_ENV, load_checkpoint_file
 
 

@@ -8,7 +8,7 @@ import shutil
 import numpy as np
 import pytest
 
-import rzdg  # noqa: F401  (compat layer: restricted info loading)
+import rzdg.openmmlab  # noqa: F401  (compat layer: restricted info loading)
 from rzdg.datasets.readers import RZDGFormatError
 from rzdg.utils.safe_pickle import TRUST_ENV, UnsafePickleError, load_pickle
 

@@ -138,7 +138,7 @@ def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys, work
 def _det3d_dataset(sim_root, pipeline, **kwargs):
     from mmdet3d.registry import DATASETS
     from mmengine.registry import DefaultScope
-    import rzdg  # noqa: F401
+    import rzdg.openmmlab  # noqa: F401
     with DefaultScope.overwrite_default_scope('mmdet3d'):
         return DATASETS.build(dict(type='RZDGDataset', data_root=str(sim_root),
                                    ann_file='rzdg_infos_train.pkl',
@@ -194,7 +194,7 @@ def test_rzdg_dataset_mono3d_pipeline(sim_root):
 def test_rzdg_seg_dataset_with_mmseg_pipeline(sim_root):
     from mmengine.registry import DefaultScope
     from mmseg.registry import DATASETS
-    import rzdg  # noqa: F401
+    import rzdg.openmmlab  # noqa: F401
     with DefaultScope.overwrite_default_scope('mmseg'):
         dataset = DATASETS.build(dict(
             type='RZDGSegDataset', data_root=str(sim_root), ann_file='ImageSets/seg_train.txt',

@@ -28,9 +28,9 @@ def _no_url(node):
 def test_config_builds_without_downloads(path):
     from mmdet3d.registry import MODELS
     from mmengine.registry import DefaultScope
-    import rzdg  # noqa: F401
+    import rzdg.openmmlab  # noqa: F401
     cfg = Config.fromfile(path)
-    assert cfg.custom_imports.imports == ['rzdg']
+    assert cfg.custom_imports.imports == ['rzdg.openmmlab']
     assert _no_url(cfg._cfg_dict.to_dict())
     with DefaultScope.overwrite_default_scope('mmdet3d'):
         model = MODELS.build(cfg.model)

@@ -5,7 +5,7 @@ import shutil
 import pytest
 import torch
 
-import rzdg  # noqa: F401  (registers the metric)
+import rzdg.openmmlab  # noqa: F401  (registers the metric)
 
 
 def _samples(sim_root, split='val', box_type='lidar'):

@@ -6,7 +6,7 @@ import pytest
 import torch
 from mmengine.config import Config
 
-import rzdg  # noqa: F401  (registers TrainBudgetHook)
+import rzdg.openmmlab  # noqa: F401  (registers TrainBudgetHook)
 from rzdg.benchmark import learning as lb
 from rzdg.benchmark import report
 from rzdg.utils.cpu_guard import cpu_recipe, gpu_sized_warning

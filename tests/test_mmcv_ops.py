@@ -6,7 +6,7 @@ import pytest
 import torch
 from mmcv.ops import Voxelization, box_iou_rotated, nms_rotated
 
-import rzdg  # noqa: F401  (applies the DynamicScatter CPU path)
+import rzdg.openmmlab  # noqa: F401  (applies the DynamicScatter CPU path)
 from rzdg.compat import dynamic_scatter_cpu
 
 VOXEL = [1.0, 1.0, 1.0]

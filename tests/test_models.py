@@ -1,7 +1,7 @@
 """RZDG's model components against the mmdet3d modules they replace."""
 import torch
 
-import rzdg  # noqa: F401
+import rzdg.openmmlab  # noqa: F401
 
 
 def _pillars(n=300, m=16, seed=0):

@@ -15,7 +15,7 @@ from mmengine.config import Config
 from mmengine.hooks import Hook
 from mmengine.registry import HOOKS, DefaultScope
 
-import rzdg  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
+import rzdg.openmmlab  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS_ = ('deeplabv3plus', 'swin', 'segformer')
@@ -84,7 +84,7 @@ def test_url_check_catches_mmseg_stock_download():
 def test_config_builds_offline(name):
     cfg = _cfg(name)
     assert cfg.default_scope == 'mmseg'
-    assert cfg.custom_imports == dict(imports=['rzdg'], allow_failed_imports=False)
+    assert cfg.custom_imports == dict(imports=['rzdg.openmmlab'], allow_failed_imports=False)
     assert _urls(cfg) == [], f'{name} downloads: {_urls(cfg)}'
     assert cfg.model.pretrained is None
     assert 'SyncBN' not in cfg.pretty_text

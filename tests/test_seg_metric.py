@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 import torch
 
-import rzdg  # noqa: F401  (registers the metric)
+import rzdg.openmmlab  # noqa: F401  (registers the metric)
 from rzdg.evaluation.seg_metric import RZDGIoUMetric
 
 CLASSES = ('background', 'road_beacon', 'barrier')

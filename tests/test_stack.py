@@ -1,4 +1,5 @@
-"""The pinned OpenMMLab stack is installed, and ``import rzdg`` registers into the right scopes."""
+"""The pinned OpenMMLab stack is installed, and ``import rzdg.openmmlab`` registers into the right
+scopes."""
 import rzdg
 
 
@@ -10,7 +11,8 @@ def test_stack_versions_are_the_pins():
 def test_openmmlab_registration():
     from mmdet3d.registry import DATASETS as DET3D_DATASETS
     from mmseg.registry import DATASETS as SEG_DATASETS
-    assert rzdg.OPENMMLAB_REGISTERED
+
+    import rzdg.openmmlab  # noqa: F401
     assert DET3D_DATASETS.get('RZDGDataset') is not None
     assert SEG_DATASETS.get('RZDGSegDataset') is not None
     # the 3D dataset is not in mmseg's scope, nor the seg dataset in mmdet3d's
@@ -19,6 +21,7 @@ def test_openmmlab_registration():
 
 
 def test_compat_layer_applied():
+    import rzdg.openmmlab  # noqa: F401
     from mmcv.ops import scatter_points
     from mmengine.runner.checkpoint import CheckpointLoader
 

@@ -36,7 +36,6 @@ def parse_args(argv=None):
 
 def measure_one(args) -> dict:
     """In this process: build the runner, run warm-up + ``iters`` steps at one batch size."""
-    import rzdg  # noqa: F401
     from mmengine.runner import Runner
     from tools.train import build_config, parse_args as train_args
     cfg = build_config(train_args([args.config, '--data-root', args.data_root, '--work-dir',

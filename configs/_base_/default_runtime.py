@@ -1,7 +1,8 @@
-# Runtime shared by the RZDG detectors: mmdet3d's defaults plus the rzdg registrations.
+# Runtime shared by the RZDG detectors: mmdet3d's defaults plus the rzdg registrations
+# (rzdg.openmmlab: compat layer, datasets, models, hooks, metrics).
 _base_ = ['mmdet3d::_base_/default_runtime.py']
 
-custom_imports = dict(imports=['rzdg'], allow_failed_imports=False)
+custom_imports = dict(imports=['rzdg.openmmlab'], allow_failed_imports=False)
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=10),
     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3))

@@ -3,4 +3,4 @@
 _base_ = ['mmseg::_base_/default_runtime.py']
 
 default_scope = 'mmseg'
-custom_imports = dict(imports=['rzdg'], allow_failed_imports=False)
+custom_imports = dict(imports=['rzdg.openmmlab'], allow_failed_imports=False)

@@ -1,10 +1,10 @@
 """Compatibility layer between the pinned OpenMMLab stack and torch 2.13 on CPU.
 
-Applied once by ``import rzdg``; never edits site-packages. Each patch is small, idempotent and
-documented in its module: checkpoint loading under torch's ``weights_only`` default, dataset info
-files through a restricted unpickler, a CPU path for
-mmcv's DynamicScatter, spconv's CUDA-only stream lookup in its backward pass, and mmengine's
-CUDA-only distributed setup.
+Applied once by ``import rzdg.openmmlab`` (the configs' ``custom_imports``); never edits
+site-packages. Each patch is small, idempotent and documented in its module: checkpoint loading
+under torch's ``weights_only`` default, dataset info files through a restricted unpickler, a CPU
+path for mmcv's DynamicScatter, spconv's CUDA-only stream lookup in its backward pass, and
+mmengine's CUDA-only distributed setup.
 """
 from .checkpoint import patch_checkpoint_loading
 from .dist_cpu import patch_cpu_distributed

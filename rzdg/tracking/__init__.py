@@ -1,7 +1,7 @@
 """Tracker of the RZDG pipeline: AB3DMOT-style 3D Kalman tracking of per-frame boxes.
 
-Pure numpy / scipy / filterpy / shapely.  If mmengine is installed, :class:`RZDGTracker` is also
-registered in its ``MODELS`` registry (``dict(type='RZDGTracker', ...)``); nothing here needs it.
+Pure numpy / scipy / filterpy / shapely. :mod:`rzdg.openmmlab` registers :class:`RZDGTracker` in
+mmengine's ``MODELS`` (``dict(type='RZDGTracker', ...)``); nothing here needs it.
 """
 from rzdg.tracking.association import cost_matrix, dist_3d, gate_to_cost, iou_3d, match
 from rzdg.tracking.config import (DEFAULT_TRACKER, PAPER_TRACKER, ClassTrackerConfig,
@@ -9,13 +9,6 @@ from rzdg.tracking.config import (DEFAULT_TRACKER, PAPER_TRACKER, ClassTrackerCo
 from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import ConstantVelocityKF, KFParams
 from rzdg.tracking.tracker import RZDGTracker, Tracklet
-
-try:  # optional: buildable from OpenMMLab configs (mmdet registers its trackers in MODELS)
-    from mmengine.registry import MODELS as _MODELS
-except ImportError:  # pragma: no cover - mmengine is optional here
-    _MODELS = None
-else:
-    _MODELS.register_module(name='RZDGTracker', module=RZDGTracker, force=True)
 
 __all__ = ['ClassTrackerConfig', 'ConstantVelocityKF', 'DEFAULT_TRACKER',
            'KFParams', 'LifeCycle', 'PAPER_TRACKER', 'RZDGTracker', 'Tracklet',
