@@ -135,6 +135,7 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
     assert 'road_beacon AP40' in out and 'geo-localization @1.00 m' in out
     saved = json.loads((tmp_path / 'test' / 'metrics.json').read_text())
     assert saved['geo/f1'] == pytest.approx(metrics['geo/f1'])
+    assert saved['inference_ms_per_frame'] == pytest.approx(metrics['inference_ms_per_frame'])
     # per-frame predictions that tools/geoloc.py --pred reads: the model's own boxes
     from rzdg.datasets.readers import CLASSES
     from rzdg.utils.safe_pickle import load_pickle

@@ -45,9 +45,6 @@ def build_config(args) -> Config:
     for metric in evaluators:
         if metric.get('type') == 'RZDGKittiMetric' and not metric.get('pred_dir'):
             metric['pred_dir'] = pred_dir
-    hooks = cfg.get('custom_hooks') or []
-    if not any(h.get('type') == 'InferenceTimeHook' for h in hooks):
-        cfg.custom_hooks = [*hooks, dict(type='InferenceTimeHook')]
     if args.show_dir:
         vis = cfg.default_hooks.get('visualization')
         if vis is None:
@@ -56,10 +53,20 @@ def build_config(args) -> Config:
     return cfg
 
 
+def metrics_with_hook_scalars(runner: Runner) -> dict:
+    """``runner.test()``'s metrics plus the hooks' figures from the message hub (the config's
+    InferenceTimeHook publishes ``inference_ms_per_frame`` there)."""
+    from rzdg.engine.inference_time_hook import SCALAR
+    metrics = runner.test()
+    if SCALAR in runner.message_hub.log_scalars:
+        metrics[SCALAR.split('/', 1)[1]] = runner.message_hub.get_scalar(SCALAR).current()
+    return metrics
+
+
 def run_test(cfg: Config) -> dict:
     """Test with a built config; writes ``<work_dir>/metrics.json``."""
     runner = Runner.from_cfg(cfg)
-    metrics = runner.test()
+    metrics = metrics_with_hook_scalars(runner)
     if runner.rank == 0:
         path = osp.join(cfg.work_dir, 'metrics.json')
         atomic_dump_json(path, {k: float(v) if hasattr(v, '__float__') else v

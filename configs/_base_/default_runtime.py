@@ -3,6 +3,8 @@
 _base_ = ['mmdet3d::_base_/default_runtime.py']
 
 custom_imports = dict(imports=['rzdg.openmmlab'], allow_failed_imports=False)
+# model time per frame in every test (message hub scalar `test/inference_ms_per_frame`)
+custom_hooks = [dict(type='InferenceTimeHook')]
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=10),
     checkpoint=dict(type='CheckpointHook', interval=1, max_keep_ckpts=3))

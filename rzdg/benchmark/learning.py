@@ -63,11 +63,12 @@ def same_data(root: Path, args) -> bool:
 def write_budget_config(work: Path, config: Path, minutes: float) -> Path:
     """A config in the work dir: the recipe plus a TrainBudgetHook of ``minutes`` that shrinks
     the recipe's schedule when it would not fit (a slower machine runs fewer iterations of the
-    same, completed schedule instead of stopping at its peak learning rate)."""
+    same, completed schedule instead of stopping at its peak learning rate). The recipe's own
+    hooks (InferenceTimeHook) stay."""
     path = Path(work) / 'config.py'
     path.write_text(f"_base_ = [{str(Path(config).resolve())!r}]\n"
-                    f"custom_hooks = [dict(type='TrainBudgetHook', minutes={float(minutes)!r}, "
-                    "fit_schedule=True)]\n")
+                    "custom_hooks = [*_base_.custom_hooks, dict(type='TrainBudgetHook', "
+                    f"minutes={float(minutes)!r}, fit_schedule=True)]\n")
     return path
 
 

@@ -7,13 +7,18 @@ import torch
 from mmengine.hooks import Hook
 from mmengine.registry import HOOKS
 
+# Message-hub key; tools/test.py copies it into metrics.json as ``inference_ms_per_frame``.
+SCALAR = 'test/inference_ms_per_frame'
+
 
 @HOOKS.register_module()
 class InferenceTimeHook(Hook):
-    """Times each test iteration without data loading (synchronising CUDA) and reports the mean
-    milliseconds per frame as ``inference_ms_per_frame``, skipping ``warmup`` iterations."""
+    """Times each test iteration without data loading (synchronising CUDA), skipping ``warmup``
+    iterations, and publishes the mean milliseconds per frame as the ``SCALAR`` of the runner's
+    message hub, so LoggerHook logs it with the test metrics."""
 
-    priority = 'LOW'
+    # NORMAL: ahead of LoggerHook (BELOW_NORMAL), which reads the hub after each test epoch
+    priority = 'NORMAL'
 
     def __init__(self, warmup: int = 1):
         self.warmup = warmup
@@ -43,5 +48,4 @@ class InferenceTimeHook(Hook):
         ms = 1000.0 * self._elapsed_s / self._frames
         runner.logger.info(f'inference time: {ms:.1f} ms per frame over {self._frames} frames '
                            f'({"GPU" if torch.cuda.is_available() else "CPU"})')
-        if metrics is not None:
-            metrics['inference_ms_per_frame'] = ms
+        runner.message_hub.update_scalar(SCALAR, ms)
