@@ -273,6 +273,17 @@ def test_predictions_folder_gives_the_same_result(dataset, tmp_path):
     b = run_geoloc(root, split='val', pred_dir=pred_dir, progress=False)
     assert (a['tp'], a['fp'], a['fn']) == (b['tp'], b['fp'], b['fn'])
     assert b['settings']['boxes'] == 'pred'
+    # the same objects in memory (as RZDGGeoMetric passes them) give the folder's result
+    detections = {f: [o for o in data.labels(f)] for f in data.split('val')}
+    for objs in detections.values():
+        for o in objs:
+            o.score = 0.9
+    c = run_geoloc(root, split='val', detections=detections, progress=False)
+    assert c['settings']['boxes'] == 'pred'
+    for key in ('tp', 'fp', 'fn', 'f1', 'mean_error_m', 'objects'):
+        assert c[key] == b[key], key
+    with pytest.raises(ValueError, match='not both'):
+        run_geoloc(root, split='val', pred_dir=pred_dir, detections=detections, progress=False)
 
 
 def _geoloc_main():

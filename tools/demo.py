@@ -100,7 +100,7 @@ def run_detector(root: Path, out: Path, args) -> Path:
     for name in ('test_dataloader',):
         cfg[name].dataset.ann_file = 'rzdg_infos_train.pkl'   # every demo scene is in train
     for metric in cfg.test_evaluator:
-        metric['ann_file'] = str(root / 'rzdg_infos_train.pkl')
+        metric['ann_file'] = 'rzdg_infos_train.pkl'   # under the metric's data_root
     run_test(cfg)
     return pred_dir
 

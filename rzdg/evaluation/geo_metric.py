@@ -1,14 +1,13 @@
 """``RZDGGeoMetric``: geo-localization precision / recall / F1 of a 3D detector's predictions.
 
 Placed next to ``RZDGKittiMetric`` in a config's evaluator list, one ``tools/test.py`` run logs
-both tables: the predictions of the split are written as KITTI result files and fed through the
-tracker, tracklet fusion and local->global transform of :mod:`rzdg.geo` against the surveyed
-positions. A split without geo ground truth is skipped with a log line.
+both tables: the split's predictions go, in memory, through the tracker, tracklet fusion and
+local->global transform of :mod:`rzdg.geo` against the surveyed positions. A split without geo
+ground truth is skipped with a log line.
 """
 from __future__ import annotations
 
-import tempfile
-from pathlib import Path
+import os.path as osp
 from typing import Optional, Sequence
 
 import numpy as np
@@ -16,9 +15,9 @@ from mmdet3d.registry import METRICS
 from mmengine.evaluator import BaseMetric
 from mmengine.logging import MMLogger
 
-from rzdg.datasets.readers import CLASSES, LabelObject, RZDGRoot, format_label
+from rzdg.datasets.readers import RZDGRoot
+from rzdg.evaluation.predictions import result_object, write_prediction_files
 from rzdg.structures.frames import lidar_boxes_to_cam
-from rzdg.utils.io import atomic_write_text
 from rzdg.utils.safe_pickle import load_info
 
 GEO_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'median_error_m')
@@ -26,10 +25,11 @@ GEO_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'medi
 
 @METRICS.register_module()
 class RZDGGeoMetric(BaseMetric):
-    """Geo P/R/F1 at ``threshold_m`` for the split of ``ann_file`` (its metainfo ``split``).
+    """Geo P/R/F1 at ``threshold_m`` for the split of ``ann_file`` (its metainfo ``split``;
+    relative to ``data_root``); class names from the dataset's ``dataset_meta``.
 
     ``fusion`` / ``transform`` / ``frame`` / ``tracker_cfg`` as in ``tools/geoloc.py``
-    (None: its defaults); ``pred_dir`` keeps the written prediction files (else a temp dir).
+    (None: its defaults); ``pred_dir``, if given, also receives the prediction files.
     """
 
     default_prefix = 'geo'
@@ -38,15 +38,15 @@ class RZDGGeoMetric(BaseMetric):
                  transform: Optional[str] = None, frame: Optional[str] = None,
                  tracker_cfg=None, threshold_m: float = 1.0, all_gt: bool = False,
                  score_thr: float = 0.0, pred_dir: Optional[str] = None,
-                 classes: Sequence[str] = CLASSES, collect_device: str = 'cpu',
-                 prefix: Optional[str] = None):
+                 collect_device: str = 'cpu', prefix: Optional[str] = None):
         super().__init__(collect_device=collect_device, prefix=prefix)
-        self.data_root, self.ann_file = data_root, ann_file
+        self.data_root = data_root
+        self.ann_file = osp.join(data_root, ann_file)   # an absolute ann_file stays as it is
         self.geo_options = {k: v for k, v in dict(fusion=fusion, transform=transform,
                                                   frame=frame, tracker_cfg=tracker_cfg).items()
                             if v is not None}
         self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
-        self.pred_dir, self.classes = pred_dir, tuple(classes)
+        self.pred_dir = pred_dir
 
     def process(self, data_batch, data_samples: Sequence[dict]) -> None:
         """Keep each frame's boxes (LiDAR ``x y z l w h yaw`` or camera ``x y z l h w ry``)."""
@@ -73,20 +73,15 @@ class RZDGGeoMetric(BaseMetric):
             logger.info(f'geo-evaluation skipped: split {split!r} of {self.data_root} has no '
                         'sequences with geo ground truth (geo_gt/<scene>.txt)')
             return {}
-        non_finite = 0
-        with tempfile.TemporaryDirectory(prefix='rzdg_geo_') as tmp:
-            pred_dir = Path(self.pred_dir or tmp)
-            for r in results:
-                frame_id = frames[r['sample_idx']]
-                text, dropped = self._kitti_lines(r, root.calib(frame_id))
-                non_finite += dropped
-                atomic_write_text(pred_dir / f'{frame_id}.txt', text)
-            if non_finite:
-                logger.warning(f'geo-evaluation: {non_finite} predicted boxes with '
-                               'non-finite values dropped')
-            geo = run_geoloc(self.data_root, split=split, pred_dir=pred_dir,
-                             threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
-                             **self.geo_options)
+        detections, non_finite = self._detections(results, frames, root)
+        if non_finite:
+            logger.warning(f'geo-evaluation: {non_finite} predicted boxes with '
+                           'non-finite values dropped')
+        if self.pred_dir:
+            write_prediction_files(self.pred_dir, detections)
+        geo = run_geoloc(self.data_root, split=split, detections=detections,
+                         threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
+                         **self.geo_options)
         logger.info('geo-localization @%.2f m: P %.3f  R %.3f  F1 %.3f  (TP %d, FP %d, FN %d)'
                     % (self.threshold_m, geo['precision'], geo['recall'], geo['f1'],
                        geo['tp'], geo['fp'], geo['fn']))
@@ -96,23 +91,23 @@ class RZDGGeoMetric(BaseMetric):
                             if per.get(k) is not None})
         return metrics
 
-    def _kitti_lines(self, result: dict, calib) -> tuple[str, int]:
-        """A frame's predictions as KITTI result lines (camera-rect boxes + score), and how
-        many non-finite boxes were dropped."""
-        # a diverging model can emit inf / NaN boxes; they cannot be localized
-        finite = np.isfinite(result['boxes']).all(axis=1) & np.isfinite(result['scores'])
-        keep = (result['scores'] >= self.score_thr) & finite
-        boxes, scores, labels = (result['boxes'][keep], result['scores'][keep],
-                                 result['labels'][keep])
-        if result['box_type'] == 'LiDARInstance3DBoxes':
-            cam = lidar_boxes_to_cam(boxes, calib)               # x y z h w l ry
-        else:
-            cam = boxes[:, [0, 1, 2, 4, 5, 3, 6]]                # x y z l h w ry -> h w l
-        lines = []
-        for box, score, label in zip(cam, scores, labels):
-            alpha = float(box[6] - np.arctan2(box[0], box[2]))
-            lines.append(format_label(LabelObject(
-                cls=self.classes[int(label)], truncated=0.0, occluded=0, alpha=alpha,
-                bbox2d=np.zeros(4), dims_hwl=box[3:6], location_rect=box[0:3],
-                rotation_y=float(box[6]), score=float(score))))
-        return ''.join(lines), int((~finite).sum())
+    def _detections(self, results: list, frames: list, root: RZDGRoot) -> tuple[dict, int]:
+        """``{frame id: [scored KITTI object]}`` of the results, and how many non-finite
+        boxes were dropped."""
+        classes = self.dataset_meta['classes']
+        detections, non_finite = {}, 0
+        for r in results:
+            frame_id = frames[r['sample_idx']]
+            # a diverging model can emit inf / NaN boxes; they cannot be localized
+            finite = np.isfinite(r['boxes']).all(axis=1) & np.isfinite(r['scores'])
+            keep = (r['scores'] >= self.score_thr) & finite
+            non_finite += int((~finite).sum())
+            boxes = r['boxes'][keep]
+            if r['box_type'] == 'LiDARInstance3DBoxes':
+                cam = lidar_boxes_to_cam(boxes, root.calib(frame_id))   # x y z h w l ry
+            else:
+                cam = boxes[:, [0, 1, 2, 4, 5, 3, 6]]                   # x y z l h w ry -> h w l
+            detections[frame_id] = [
+                result_object(classes[int(label)], box[0:3], box[3:6], box[6], score)
+                for box, score, label in zip(cam, r['scores'][keep], r['labels'][keep])]
+        return detections, non_finite

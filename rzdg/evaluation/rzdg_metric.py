@@ -7,6 +7,7 @@ files (docs/dataset_format.md) are written atomically to ``pred_dir`` for ``tool
 """
 from __future__ import annotations
 
+import os.path as osp
 from pathlib import Path
 from typing import Dict, List, Optional, Sequence, Union
 
@@ -17,10 +18,9 @@ from mmengine.logging import MMLogger, print_log
 from mmdet3d.evaluation.metrics import KittiMetric
 from mmdet3d.registry import METRICS
 
-from rzdg.datasets.readers import LabelObject, format_label
 from rzdg.evaluation.kitti_cpu import DONT_CARE, get_protocol, kitti_eval_cpu
+from rzdg.evaluation.predictions import result_object, write_prediction_files
 from rzdg.structures.frames import wrap_angle_rad
-from rzdg.utils.io import atomic_write_text
 from rzdg.utils.safe_pickle import load_info
 
 
@@ -63,6 +63,7 @@ class RZDGKittiMetric(KittiMetric):
     """KITTI AP3D / APBEV / AP2D / AOS (11 and 40 points, easy / moderate / hard) on CPU.
 
     Args (beyond mmdet3d's ``KittiMetric``):
+        data_root: folder a relative ``ann_file`` is under (as for the datasets).
         pred_dir: folder for per-frame prediction files ``<frame>.txt`` (16 columns, KITTI label
             + score, as ``tools/geoloc.py --pred`` reads); ``submission_prefix`` is an alias.
         protocol: 'rzdg' (road_beacon, barrier at IoU 0.5; keys ``RZDG/...``) or 'kitti'
@@ -86,8 +87,10 @@ class RZDGKittiMetric(KittiMetric):
                  pred_dir: Optional[str] = None,
                  protocol='rzdg',
                  min_overlap: Optional[float] = None,
+                 data_root: str = '',
                  collect_device: str = 'cpu',
                  backend_args: Optional[dict] = None) -> None:
+        ann_file = osp.join(data_root, ann_file)   # an absolute ann_file stays as it is
         if pred_dir and submission_prefix and Path(pred_dir) != Path(submission_prefix):
             raise ValueError(f'pred_dir={pred_dir!r} and submission_prefix='
                              f'{submission_prefix!r} disagree; give one')
@@ -196,9 +199,9 @@ class RZDGKittiMetric(KittiMetric):
 
     def write_pred_files(self, det_annos: List[dict], sample_idx_list: List[int]) -> None:
         """One ``<frame>.txt`` per evaluated frame (empty if no prediction), atomically."""
-        out = Path(self.pred_dir)
+        frames = {}
         for anno, sample_idx in zip(det_annos, sample_idx_list):
-            lines = []
+            objects = []
             for i in range(len(anno['score'])):
                 name = anno['name'][i]
                 try:
@@ -206,12 +209,9 @@ class RZDGKittiMetric(KittiMetric):
                 except ValueError:
                     pass   # a class the protocol does not score keeps the dataset's spelling
                 dims_lhw = np.asarray(anno['dimensions'][i], dtype=np.float64)
-                lines.append(format_label(LabelObject(
-                    cls=str(name), truncated=0.0, occluded=0,
-                    alpha=float(wrap_angle_rad(anno['alpha'][i])),
-                    bbox2d=np.asarray(anno['bbox'][i], dtype=np.float64),
-                    dims_hwl=dims_lhw[[1, 2, 0]],
-                    location_rect=np.asarray(anno['location'][i], dtype=np.float64),
-                    rotation_y=float(anno['rotation_y'][i]), score=float(anno['score'][i]))))
-            frame = self.frame_id(self.data_infos[sample_idx])
-            atomic_write_text(out / f'{frame}.txt', ''.join(lines))
+                objects.append(result_object(
+                    name, anno['location'][i], dims_lhw[[1, 2, 0]], anno['rotation_y'][i],
+                    anno['score'][i], alpha=float(wrap_angle_rad(anno['alpha'][i])),
+                    bbox2d=anno['bbox'][i]))
+            frames[self.frame_id(self.data_infos[sample_idx])] = objects
+        write_prediction_files(self.pred_dir, frames)

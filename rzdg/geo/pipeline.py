@@ -103,13 +103,18 @@ def split_frames(root: RZDGRoot, split: str) -> list[str]:
     return list(dict.fromkeys(ids))
 
 
-def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None) -> dict[str, list[str]]:
-    """``{scene: key frame ids in time order}``: the split's frames with labels (GT boxes) or a
-    prediction file (``pred_dir``)."""
+def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None,
+                     detections: dict | None = None) -> dict[str, list[str]]:
+    """``{scene: key frame ids in time order}``: the split's frames with labels (GT boxes), a
+    prediction file (``pred_dir``) or in-memory predictions (``detections``)."""
     wanted = set()
     for frame_id in split_frames(root, split):
-        has = (Path(pred_dir) / f'{frame_id}.txt').is_file() if pred_dir else \
-            root.has_labels(frame_id)
+        if detections is not None:
+            has = frame_id in detections
+        elif pred_dir:
+            has = (Path(pred_dir) / f'{frame_id}.txt').is_file()
+        else:
+            has = root.has_labels(frame_id)
         if has:
             wanted.add(frame_id)
     out, placed = {}, set()
@@ -160,21 +165,29 @@ def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None
     return dict(zip(ids, poses))
 
 
+def frame_objects(root: RZDGRoot, frame_id: str, pred_dir=None,
+                  detections: dict | None = None) -> list:
+    """A key frame's boxes as LabelObjects: ``detections[frame_id]`` (in memory), else
+    ``<pred_dir>/<frame>.txt`` (with scores), else the frame's labels."""
+    if detections is not None:
+        return detections[frame_id]
+    if pred_dir:
+        return read_label(Path(pred_dir) / f'{frame_id}.txt', with_score=True)
+    return root.labels(frame_id)
+
+
 def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
                noise: NoiseConfig | None = None, all_gt: bool = False,
-               heading_q: float = 0.0) -> SceneData:
-    """Read a scene's key frames: calib, pose, boxes (labels, or ``<pred_dir>/<frame>.txt``
-    with scores), with optional simulated noise and heading smoothing, and its ground truth."""
+               heading_q: float = 0.0, detections: dict | None = None) -> SceneData:
+    """Read a scene's key frames: calib, pose, boxes (:func:`frame_objects`), with optional
+    simulated noise and heading smoothing, and its ground truth."""
     seq = root.scenes()[scene]
     stamp = dict(zip(seq.frame_ids, seq.timestamps_s))
     poses = scene_poses(root, scene, frame_ids, noise, heading_q)
     frames = []
     for frame_id in frame_ids:
-        if pred_dir:
-            objs = read_label(Path(pred_dir) / f'{frame_id}.txt', with_score=True)
-        else:
-            objs = root.labels(frame_id)
-        objs = [o for o in objs if o.cls != IGNORE_CLASS]
+        objs = [o for o in frame_objects(root, frame_id, pred_dir, detections)
+                if o.cls != IGNORE_CLASS]
         boxes = np.array([o.box_cam for o in objs]).reshape(-1, 7)
         classes = np.array([o.cls for o in objs], dtype=object)
         scores = np.array([1.0 if o.score is None else o.score for o in objs])
@@ -284,11 +297,12 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
                class_agnostic: bool = False, fusion_params: FusionParams = FusionParams(),
                heading_q: float = DEFAULT_HEADING_Q, out=None, geojson=None,
                plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
-               progress: bool = True) -> dict:
+               progress: bool = True, detections: dict | None = None) -> dict:
     """Geo-localize a split of a dataset and evaluate it.
 
     ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
-    predictions ``<pred_dir>/<frame>.txt``; ``noise`` (spec string, dict or
+    predictions ``<pred_dir>/<frame>.txt``, ``detections`` the same in memory
+    (``{frame id: [LabelObject with score]}``, as RZDGGeoMetric passes them); ``noise`` (spec string, dict or
     :class:`NoiseConfig`) perturbs them.  ``tracker_cfg``: a config path or dict (default:
     :data:`rzdg.tracking.config.DEFAULT_TRACKER`), ``frame`` overrides its tracking frame.
     ``heading_q`` smooths the GNSS/INS headings (:mod:`rzdg.geo.poses`; 0: raw, as the
@@ -299,27 +313,29 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
     """
     from tqdm import tqdm
 
-    if pred_dir is not None:
+    if pred_dir is not None or detections is not None:
         boxes = 'pred'
     if boxes not in ('gt', 'pred'):
         raise ValueError(f"boxes must be 'gt' or 'pred', got {boxes!r}")
-    if boxes == 'pred' and pred_dir is None:
-        raise ValueError("boxes='pred' needs pred_dir")
+    if pred_dir is not None and detections is not None:
+        raise ValueError('give pred_dir or detections, not both')
+    if boxes == 'pred' and pred_dir is None and detections is None:
+        raise ValueError("boxes='pred' needs pred_dir or detections")
     if pred_dir is not None and not Path(pred_dir).is_dir():
         raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
     noise_cfg = NoiseConfig.parse(noise)
     cfg = load_tracker_config(tracker_cfg)
     frame = frame or cfg.get('frame', 'sensor')
     data = RZDGRoot(root)
-    scenes = scene_key_frames(data, split, pred_dir)
+    scenes = scene_key_frames(data, split, pred_dir, detections)
     if not scenes:
-        logger.warning('no key frames with %s in split %r of %s', 'predictions' if pred_dir
-                       else 'labels', split, root)
+        logger.warning('no key frames with %s in split %r of %s',
+                       'labels' if boxes == 'gt' else 'predictions', split, root)
     predictions, ground_truth, trajectories, num_frames = {}, {}, {}, 0
     for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
                                  disable=not progress):
         data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
-                                heading_q)
+                                heading_q, detections)
         for note in data_scene.notes:
             logger.info(note)
         num_frames += len(frame_ids)

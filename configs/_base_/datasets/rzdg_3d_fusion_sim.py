@@ -5,7 +5,5 @@ data_root = 'data/rzdg_sim/'
 train_dataloader = dict(dataset=dict(dataset=dict(data_root=data_root)))
 val_dataloader = dict(dataset=dict(data_root=data_root))
 test_dataloader = val_dataloader
-val_evaluator = [dict(metric, ann_file=data_root + 'rzdg_infos_val.pkl',
-                      **(dict(data_root=data_root) if 'data_root' in metric else {}))
-                 for metric in _base_.val_evaluator]
+val_evaluator = [dict(metric, data_root=data_root) for metric in _base_.val_evaluator]
 test_evaluator = val_evaluator

@@ -59,9 +59,9 @@ test_dataloader = val_dataloader
 
 # AP3D / APBEV at IoU 0.5 (CPU KITTI evaluation) and geo-localization P/R/F1 at 1 m
 val_evaluator = [
-    dict(type='RZDGKittiMetric', ann_file=data_root + 'rzdg_infos_val.pkl', metric='bbox',
-         backend_args=backend_args),
-    dict(type='RZDGGeoMetric', data_root=data_root, ann_file=data_root + 'rzdg_infos_val.pkl'),
+    dict(type='RZDGKittiMetric', data_root=data_root, ann_file='rzdg_infos_val.pkl',
+         metric='bbox', backend_args=backend_args),
+    dict(type='RZDGGeoMetric', data_root=data_root, ann_file='rzdg_infos_val.pkl'),
 ]
 test_evaluator = val_evaluator
 

@@ -11,7 +11,5 @@ train_pipeline = [dict(step, db_sampler=db_sampler) if step['type'] == 'ObjectSa
 train_dataloader = dict(dataset=dict(dataset=dict(data_root=data_root, pipeline=train_pipeline)))
 val_dataloader = dict(dataset=dict(data_root=data_root))
 test_dataloader = val_dataloader
-val_evaluator = [dict(metric, ann_file=data_root + 'rzdg_infos_val.pkl',
-                      **(dict(data_root=data_root) if 'data_root' in metric else {}))
-                 for metric in _base_.val_evaluator]
+val_evaluator = [dict(metric, data_root=data_root) for metric in _base_.val_evaluator]
 test_evaluator = val_evaluator

@@ -40,9 +40,9 @@ val_dataloader = dict(
 test_dataloader = val_dataloader
 
 val_evaluator = [
-    dict(type='RZDGKittiMetric', ann_file=data_root + 'rzdg_infos_val.pkl', metric='bbox',
-         default_cam_key='CAM0', backend_args=backend_args),
-    dict(type='RZDGGeoMetric', data_root=data_root, ann_file=data_root + 'rzdg_infos_val.pkl'),
+    dict(type='RZDGKittiMetric', data_root=data_root, ann_file='rzdg_infos_val.pkl',
+         metric='bbox', default_cam_key='CAM0', backend_args=backend_args),
+    dict(type='RZDGGeoMetric', data_root=data_root, ann_file='rzdg_infos_val.pkl'),
 ]
 test_evaluator = val_evaluator
 
