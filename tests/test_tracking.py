@@ -264,7 +264,8 @@ def test_config_files_match_the_builtin_settings():
     RZDGTracker.from_config(default)
 
 
-def test_registered_in_mmengine_when_available():
+def test_registered_by_the_openmmlab_import():
     registry = pytest.importorskip('mmengine.registry')
+    pytest.importorskip('rzdg.openmmlab')
     built = registry.MODELS.build(dict(PAPER_TRACKER))
     assert isinstance(built, RZDGTracker) and built.frame == 'sensor'
