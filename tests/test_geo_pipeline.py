@@ -24,7 +24,7 @@ from rzdg.geo.poses import heading_noise_rad, smooth_poses
 from rzdg.geo.synth import SynthConfig, synth_calibration, write_synthetic_dataset
 from rzdg.geo.zones import build_zones, cluster_single_linkage, to_geojson
 from rzdg.structures.frames import ENUFrame, Pose
-from rzdg.tracking.config import DEFAULT_TRACKER
+from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
 from rzdg.tracking.tracker import Tracklet
 
 REPO = Path(__file__).resolve().parents[1]
@@ -41,7 +41,7 @@ def dataset(tmp_path_factory):
 
 
 def one_hit_tracker():
-    cfg = json.loads(json.dumps(DEFAULT_TRACKER))
+    cfg = json.loads(json.dumps(load_geoloc_config()['tracker']))
     for c in cfg['classes'].values():
         c['min_hits'] = 1
     return cfg
@@ -125,7 +125,7 @@ def test_merge_joins_split_tracklets_of_one_object_only():
     fused = [(np.array([0.0, 0, 0]), 0.1), (np.array([0.3, 0, 0]), 0.1),
              (np.array([0.5, 0, 0]), 0.1), (np.array([0.2, 0, 0]), 0.1)]
     out, out_fused = merge_tracklets(tracklets, fused, lambda t: (np.zeros(3), 0.05),
-                                     MergeParams(), num_steps=6)
+                                     MergeParams(**load_geoloc_config()['merge']), num_steps=6)
     # 1 and 2 never share a frame -> one object; 3 shares frames with both; 4: other class
     assert sorted((t.track_id, t.steps.tolist()) for t in out) == [
         (1, [0, 1, 3, 4]), (3, [0, 1, 3]), (4, [5])]
@@ -142,7 +142,8 @@ def test_heading_smoothing_removes_noise_and_keeps_curves():
         diff = np.radians(np.array([p.yaw_deg for p in poses]) - true_yaw)
         return np.degrees(np.sqrt(np.mean(np.angle(np.exp(1j * diff)) ** 2)))
 
-    smooth = smooth_poses(noisy, t)
+    q = load_geoloc_config()['headings']['smooth_q']
+    smooth = smooth_poses(noisy, t, q)
     assert rms_err(noisy) > 1.5 and rms_err(smooth) < 0.8
     assert heading_noise_rad(np.unwrap(np.radians([p.yaw_deg for p in noisy]))) == \
         pytest.approx(np.radians(2.0), rel=0.3)
@@ -150,21 +151,22 @@ def test_heading_smoothing_removes_noise_and_keeps_curves():
     assert (smooth[5].lat_deg, smooth[5].roll_deg) == (noisy[5].lat_deg, noisy[5].roll_deg)
     # accurate headings pass almost unchanged, even through the turn
     exact = [Pose(-45.0, 179.9, 10.0, 0.0, 0.0, y) for y in true_yaw]
-    assert rms_err(smooth_poses(exact, t)) < 0.01
+    assert rms_err(smooth_poses(exact, t, q)) < 0.01
     assert smooth_poses(noisy, t, q=0.0) == noisy
 
 
 def test_world_frame_keeps_static_objects_where_sensor_frame_splits_them():
     """2 Hz key frames at 8 m/s: objects move 4 m per frame in the sensor frame, beyond the
     paper's 2 m gate; in the world frame they stay put."""
-    from rzdg.tracking import PAPER_TRACKER
     cfg = SynthConfig(num_scenes=1, frames_per_scene=12, key_every=5, barrier_runs=0,
                       beacon_spacing_m=12.0, seed=3)
     with tempfile.TemporaryDirectory() as tmp:
         write_synthetic_dataset(tmp, cfg)
         world = run_geoloc(tmp, split='all', progress=False, heading_q=0.0)
-        sensor = run_geoloc(tmp, split='all', tracker_cfg=PAPER_TRACKER, progress=False,
-                            heading_q=0.0)
+        # the paper's tracker and sensor frame with our fusion and transform
+        sensor = run_geoloc(tmp, split='all', config=PAPER_CONFIG, fusion='robust',
+                            transform='exact', progress=False, heading_q=0.0)
+        assert sensor['settings']['frame'] == 'sensor'
     assert world['fp'] == 0 and world['recall'] > 0.8
     assert sensor['num_predictions'] > 2 * world['num_predictions']  # fragmented tracks
 
@@ -237,8 +239,8 @@ def test_closure_noise_free(dataset):
     assert res['num_gt'] == sum(len(s['seen_ids']) for s in info.values())
     assert set(res['per_scene']) == set(info)
     # the paper's tracker in the sensor frame at 2 Hz key frames, paper transform: far worse
-    paper = run_geoloc(root, split='all', tracker_cfg=REPO / 'configs/tracker/ab3dmot_paper.py',
-                       fusion='lf', transform='paper', progress=False)
+    paper = run_geoloc(root, split='all', config=PAPER_CONFIG, progress=False)
+    assert (paper['settings']['fusion'], paper['settings']['transform']) == ('lf', 'paper')
     assert paper['f1'] < res['f1']
 
 

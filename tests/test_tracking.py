@@ -4,7 +4,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rzdg.tracking import (DEFAULT_TRACKER, PAPER_TRACKER, ConstantVelocityKF, KFParams,
+from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
+from rzdg.tracking import (ConstantVelocityKF, KFParams,
                            RZDGTracker, cost_matrix, iou_3d, load_tracker_config, match)
 from rzdg.tracking.batch_kf import BatchedCVKF
 
@@ -58,7 +59,10 @@ def test_kf_diagonal_innovation_inverse_is_exact():
     assert np.allclose(fast.kf.x, full.kf.x) and np.allclose(fast.kf.P, full.kf.P)
 
 
-@pytest.mark.parametrize('params', [KFParams(), KFParams(**DEFAULT_TRACKER['kf'])])
+DEFAULT_KF = load_geoloc_config()['tracker']['kf']
+
+
+@pytest.mark.parametrize('params', [KFParams(), KFParams(**DEFAULT_KF)])
 @pytest.mark.parametrize('seed', [0, 1])
 def test_batched_kf_equals_filterpy_per_track(params, seed):
     """Random births, predictions (random dt), partial updates (yaw flips, ranges) and
@@ -236,7 +240,7 @@ def test_tracklet_records_detection_ids_in_time_order():
 
 
 def test_timestamps_must_increase():
-    trk = RZDGTracker(classes=DEFAULT_TRACKER['classes'], use_timestamps=True)
+    trk = RZDGTracker(classes=load_geoloc_config()['tracker']['classes'], use_timestamps=True)
     trk.step([box(0.0)], ['barrier'], timestamp=1.0)
     with pytest.raises(ValueError, match='timestamps must increase'):
         trk.step([box(0.0)], ['barrier'], timestamp=1.0)
@@ -253,19 +257,24 @@ def test_unknown_class_and_keys_are_errors():
 
 
 # ------------------------------------------------------------------ configs
-def test_config_files_match_the_builtin_settings():
-    paper = load_tracker_config(REPO / 'configs/tracker/ab3dmot_paper.py')
-    default = load_tracker_config(REPO / 'configs/tracker/rzdg_world.py')
-    assert paper == PAPER_TRACKER and default == DEFAULT_TRACKER
-    assert load_tracker_config(None) == DEFAULT_TRACKER
+def test_tracker_sections_of_the_geo_configs_hold_tracker_keys_only():
+    """configs/geoloc/ is the one home of the settings: the tracker section builds the tracker,
+    and geo's merge and tracking frame live in their own sections."""
+    paper = load_tracker_config(PAPER_CONFIG)
+    default = load_tracker_config(DEFAULT_CONFIG)
+    assert paper == load_geoloc_config(PAPER_CONFIG)['tracker']
     assert paper['classes']['road_beacon']['min_hits'] == 3
     assert paper['classes']['barrier']['max_age'] == 1
-    RZDGTracker.from_config(paper)
-    RZDGTracker.from_config(default)
+    assert 'gate_per_m' not in paper['classes']['barrier']     # not inherited from default.py
+    for cfg in (paper, default):
+        assert not {'frame', 'merge'} & set(cfg)
+        RZDGTracker.from_config(cfg)
+    with pytest.raises(ValueError, match='unknown tracker keys'):
+        RZDGTracker.from_config({**default, 'frame': 'world'})
 
 
 def test_registered_by_the_openmmlab_import():
     registry = pytest.importorskip('mmengine.registry')
     pytest.importorskip('rzdg.openmmlab')
-    built = registry.MODELS.build(dict(PAPER_TRACKER))
-    assert isinstance(built, RZDGTracker) and built.frame == 'sensor'
+    built = registry.MODELS.build(load_tracker_config(PAPER_CONFIG))
+    assert isinstance(built, RZDGTracker) and built.early_output

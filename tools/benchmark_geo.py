@@ -43,11 +43,10 @@ from rzdg.datasets.readers import RZDGRoot  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.geo.noise import PRESETS, NoiseConfig  # noqa: E402
 from rzdg.geo.exact import SceneFrame  # noqa: E402
-from rzdg.geo.pipeline import (DEFAULT_FUSION, DEFAULT_TRANSFORM, _scene_boxes,  # noqa: E402
+from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config  # noqa: E402
+from rzdg.geo.pipeline import (_scene_boxes,  # noqa: E402
                                evaluate, load_scene, localize_scene, scene_key_frames)
-from rzdg.geo.poses import DEFAULT_HEADING_Q  # noqa: E402
 from rzdg.geo.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
-from rzdg.tracking.config import DEFAULT_TRACKER, PAPER_TRACKER  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
@@ -69,8 +68,8 @@ DENSITIES = {
     '~6 det/frame': dict(beacon_spacing_m=14.0, barrier_runs=2),
     '~10 det/frame': dict(beacon_spacing_m=8.0, barrier_runs=3),
 }
-# (tracker config, heading smoothing): ours, and the paper's pipeline
-PIPELINES = {'default': (DEFAULT_TRACKER, DEFAULT_HEADING_Q), 'paper': (PAPER_TRACKER, 0.0)}
+# ours, and the paper's pipeline (configs/geoloc/); the sweeps override fusion and transform
+PIPELINES = {'default': DEFAULT_CONFIG, 'paper': PAPER_CONFIG}
 
 
 def synth_dataset(folder, regime: str, scenes: int, seed: int, **overrides) -> Path:
@@ -101,8 +100,8 @@ def load_all(root, split: str, noise, heading_q: float = 0.0) -> list:
             for s, f in scene_key_frames(data, split).items()]
 
 
-def score(scenes, tracker, fusion, transform, threshold_m=1.0) -> dict:
-    preds = {s.scene: localize_scene(s, tracker, fusion, transform) for s in scenes}
+def score(scenes, config: dict, threshold_m=1.0) -> dict:
+    preds = {s.scene: localize_scene(s, config) for s in scenes}
     return evaluate(preds, {s.scene: s.gt for s in scenes}, threshold_m)
 
 
@@ -116,10 +115,11 @@ def _best_of(work, repeats: int):
     return cpu, wall
 
 
-def _tracker_inputs(scene, tracker_cfg):
+def _tracker_inputs(scene, config: dict):
     """The per-frame inputs ``localize_scene`` feeds its tracker (timed apart from it)."""
     geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
-    frame_idx, _, boxes, ranges = _scene_boxes(scene, geo, tracker_cfg['frame'] == 'world')
+    world = config['transform']['tracking_frame'] == 'world'
+    frame_idx, _, boxes, ranges = _scene_boxes(scene, geo, world)
     classes = np.concatenate([f.classes for f in scene.frames])
     scores = np.concatenate([f.scores for f in scene.frames])
     starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
@@ -128,15 +128,14 @@ def _tracker_inputs(scene, tracker_cfg):
             for a, b, f in zip(starts[:-1], starts[1:], scene.frames)]
 
 
-def speed(scenes, tracker, fusion, transform, repeats: int = 5) -> dict:
+def speed(scenes, config: dict, repeats: int = 5) -> dict:
     """Best of ``repeats`` passes over all scenes: frames per CPU second and per wall second of
     ``localize_scene`` (tracking + fusion + transform), and of the tracker alone."""
     frames = sum(len(s.frames) for s in scenes)
     objects = sum(len(f.boxes_cam) for s in scenes for f in s.frames)
-    cpu, wall = _best_of(lambda: [localize_scene(s, tracker, fusion, transform)
-                                  for s in scenes], repeats)
-    inputs = [_tracker_inputs(s, tracker) for s in scenes]
-    trk = RZDGTracker.from_config(tracker)
+    cpu, wall = _best_of(lambda: [localize_scene(s, config) for s in scenes], repeats)
+    inputs = [_tracker_inputs(s, config) for s in scenes]
+    trk = RZDGTracker.from_config(config['tracker'])
     trk_cpu, _ = _best_of(lambda: [trk.track(seq) for seq in inputs], repeats)
     return dict(frames_per_cpu_s=frames / cpu, frames_per_wall_s=frames / wall,
                 tracker_frames_per_cpu_s=frames / trk_cpu,
@@ -157,11 +156,14 @@ def speed_report(tmp, seed: int, pipelines=tuple(PIPELINES), scenes: int = 4,
     rows = []
     for label, overrides in DENSITIES.items():
         root = synth_dataset(tmp, 'sim', scenes, seed + 1, **overrides)
-        data = load_all(root, 'all', CONDITIONS['det+pose'], DEFAULT_HEADING_Q)
+        default = load_geoloc_config(DEFAULT_CONFIG)
+        data = load_all(root, 'all', CONDITIONS['det+pose'], default['headings']['smooth_q'])
+        fusion, transform = default['fusion']['method'], default['transform']['method']
         for name in pipelines:
-            r = speed(data, PIPELINES[name][0], DEFAULT_FUSION, DEFAULT_TRANSFORM, repeats)
-            rows.append(dict(density=label, pipeline=name, fusion=DEFAULT_FUSION,
-                             transform=DEFAULT_TRANSFORM, **r))
+            config = load_geoloc_config(PIPELINES[name], fusion=fusion, transform=transform)
+            r = speed(data, config, repeats)
+            rows.append(dict(density=label, pipeline=name, fusion=fusion, transform=transform,
+                             **r))
             print(f"{label:14s} {name:8s} {r['objects_per_frame']:5.1f} det/frame: "
                   f"{r['frames_per_cpu_s']:7.0f} frames per CPU s (tracker alone "
                   f"{r['tracker_frames_per_cpu_s']:.0f}; {r['frames_per_wall_s']:.0f} per "
@@ -223,9 +225,11 @@ def main(argv=None):
             datasets = {f'{source}-{r}': make(tmp, r, args.scenes, args.seed) for r in regimes}
         split = args.split if args.data else 'all'
         for dname, root in datasets.items():
+            configs = {name: load_geoloc_config(path) for name, path in PIPELINES.items()}
             for cond in args.conditions:
-                loaded = {name: load_all(root, split, CONDITIONS[cond], q)
-                          for name, (_, q) in PIPELINES.items()}
+                loaded = {name: load_all(root, split, CONDITIONS[cond],
+                                         cfg['headings']['smooth_q'])
+                          for name, cfg in configs.items()}
                 scenes = loaded['default']
                 n_gt = sum(len(s.gt or []) for s in scenes)
                 n_fr = sum(len(s.frames) for s in scenes)
@@ -234,17 +238,17 @@ def main(argv=None):
                 print(f"{'pipeline':8s} {'fusion':8s} {'transform':12s}   prec recall     F1"
                       f"    tp    fp    fn  mean_m   max_m")
                 for name in args.pipelines:
-                    tracker = PIPELINES[name][0]
                     for fusion in args.fusions:
                         for transform in args.transforms:
-                            r = score(loaded[name], tracker, fusion, transform)
+                            r = score(loaded[name], load_geoloc_config(
+                                configs[name], fusion=fusion, transform=transform))
                             key = f'{dname}/{cond}/{name}/{fusion}/{transform}'
                             report['accuracy'][key] = {k: r[k] for k in (
                                 'precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m',
                                 'median_error_m', 'max_error_m')}
                             print(f'{name:8s} {fusion:8s} {transform:12s} {fmt(r)}')
                 if cond == 'gt':
-                    r = score(scenes, DEFAULT_TRACKER, DEFAULT_FUSION, DEFAULT_TRANSFORM, 0.1)
+                    r = score(scenes, configs['default'], 0.1)
                     report['accuracy'][f'{dname}/gt/default@0.1m'] = {
                         k: r[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp', 'fn',
                                           'max_error_m')}

@@ -23,7 +23,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rzdg.geo.pipeline import DEFAULT_FUSION, DEFAULT_TRANSFORM, run_geoloc  # noqa: E402
+from rzdg.geo.config import load_geoloc_config  # noqa: E402
+from rzdg.geo.pipeline import run_geoloc  # noqa: E402
 from rzdg.sim import generate_dataset  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 
@@ -31,7 +32,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu.py')
 DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
 DEMO_LIDAR = dict(lidar_beams=64, lidar_columns=1024)   # the detector's training LiDAR
-FUSIONS = ('lf', 'wa', DEFAULT_FUSION)
+DEFAULT = load_geoloc_config()     # configs/geoloc/default.py
+FUSIONS = ('lf', 'wa', DEFAULT['fusion']['method'])
 TRANSFORMS = ('paper', 'exact')
 BOXES = (('GT boxes', None), ('noisy detections', 'detector'))
 
@@ -116,11 +118,12 @@ def main(argv=None):
                                 label=f'{name} (trained)')
     print('\nGeo-localization on RZDG-Sim demo scenes, precision / recall / F1 at 1 m:')
     print(table(rows))
-    best = run_geoloc(root, split='all', fusion=DEFAULT_FUSION, transform=DEFAULT_TRANSFORM,
+    best = run_geoloc(root, split='all', config=DEFAULT,
                       out=out / 'results.json', geojson=out / 'objects.geojson',
                       plot=out / 'map.png', progress=False)
     atomic_dump_json(out / 'table.json', rows)
-    print(f'\ndefault ({DEFAULT_FUSION} + {DEFAULT_TRANSFORM}, GT boxes): F1 {best["f1"]:.3f}; '
+    print(f'\ndefault ({DEFAULT["fusion"]["method"]} + {DEFAULT["transform"]["method"]}, GT '
+          f'boxes): F1 {best["f1"]:.3f}; '
           f'wrote {out}/results.json, objects.geojson, map.png, table.json')
     return 0
 

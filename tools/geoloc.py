@@ -3,12 +3,12 @@
 ground truth (the paper's tracker-based pipeline; CPU only, no torch needed).
 
     python tools/geoloc.py --data ROOT [--split val] (--boxes gt | --pred DIR)
-        [--fusion robust] [--transform exact] [--frame world] [--config TRACKER_CFG]
-        [--threshold-m 1.0] [--all-gt] [--noise SPEC] --out results.json
+        [--config configs/geoloc/default.py] [--fusion F] [--transform T] [--frame world]
+        [--heading-q Q] [--threshold-m 1.0] [--all-gt] [--noise SPEC] --out results.json
         [--geojson objects.geojson] [--plot map.png]
 
-The paper's own setting: ``--config configs/tracker/ab3dmot_paper.py --fusion lf
---transform paper --heading-q 0`` (or ``--fusion wa``).
+The paper's own setting: ``--config configs/geoloc/paper.py`` (or with ``--fusion wa``);
+``--fusion`` / ``--transform`` / ``--frame`` / ``--heading-q`` override the config.
 """
 from __future__ import annotations
 
@@ -20,11 +20,10 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from rzdg.datasets.readers import RZDGFormatError  # noqa: E402
+from rzdg.geo.config import DEFAULT_CONFIG, FRAMES  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.geo.metrics import MATCHERS  # noqa: E402
-from rzdg.geo.pipeline import DEFAULT_FUSION, DEFAULT_TRANSFORM, SPLITS, run_geoloc  # noqa: E402
-from rzdg.geo.poses import DEFAULT_HEADING_Q  # noqa: E402
-from rzdg.tracking.config import FRAMES  # noqa: E402
+from rzdg.geo.pipeline import SPLITS, run_geoloc  # noqa: E402
 
 
 def parse_args(argv=None):
@@ -36,20 +35,22 @@ def parse_args(argv=None):
     src.add_argument('--boxes', choices=['gt'], help='use the ground-truth boxes (labels)')
     src.add_argument('--pred', metavar='DIR',
                      help='per-frame predictions DIR/<frame>.txt (KITTI columns + score)')
-    p.add_argument('--fusion', default=DEFAULT_FUSION, choices=FUSIONS)
-    p.add_argument('--transform', default=DEFAULT_TRANSFORM, choices=TRANSFORMS)
+    p.add_argument('--config', default=str(DEFAULT_CONFIG),
+                   help='geo-localization config (configs/geoloc/*.py: tracker, merge, fusion, '
+                        'transform, headings); default: the measured best, default.py')
+    p.add_argument('--fusion', choices=FUSIONS, help="default: the config's")
+    p.add_argument('--transform', choices=TRANSFORMS, help="default: the config's")
     p.add_argument('--frame', choices=FRAMES, help="tracking frame (default: the config's)")
-    p.add_argument('--config', help='tracker config (configs/tracker/*.py); default: the '
-                                    'built-in best (configs/tracker/rzdg_world.py)')
     p.add_argument('--threshold-m', type=float, default=1.0, help='TP radius (m)')
     p.add_argument('--all-gt', action='store_true',
                    help='evaluate against every surveyed object, not only those in the frames')
     p.add_argument('--noise', help='simulated noise on the boxes / poses: a preset '
                                    '(detector, sim_pose, detector+sim_pose) and/or key=value '
                                    'pairs, comma separated (see rzdg/geo/noise.py)')
-    p.add_argument('--heading-q', type=float, default=DEFAULT_HEADING_Q,
+    p.add_argument('--heading-q', type=float,
                    help='smooth the GNSS/INS headings with this yaw-acceleration noise '
-                        '(rad^2/s^3, rzdg/geo/poses.py); 0: raw headings, as the paper')
+                        "(rad^2/s^3, rzdg/geo/poses.py; default: the config's); 0: raw "
+                        'headings, as the paper')
     p.add_argument('--matcher', default='hungarian', choices=MATCHERS)
     p.add_argument('--class-agnostic', action='store_true',
                    help='a prediction may match ground truth of another class')
@@ -99,8 +100,8 @@ def main(argv=None) -> dict:
 def _run(args) -> dict:
     return run_geoloc(
         args.data, split=args.split, boxes='pred' if args.pred else 'gt', pred_dir=args.pred,
-        fusion=args.fusion, transform=args.transform, frame=args.frame,
-        tracker_cfg=args.config, threshold_m=args.threshold_m, all_gt=args.all_gt,
+        config=args.config, fusion=args.fusion, transform=args.transform, frame=args.frame,
+        threshold_m=args.threshold_m, all_gt=args.all_gt,
         noise=args.noise, matcher=args.matcher, class_agnostic=args.class_agnostic,
         heading_q=args.heading_q,
         out=args.out, geojson=args.geojson, plot=args.plot, zone_link_m=args.zone_link_m,

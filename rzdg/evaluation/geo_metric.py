@@ -28,13 +28,14 @@ class RZDGGeoMetric(BaseMetric):
     """Geo P/R/F1 at ``threshold_m`` for the split of ``ann_file`` (its metainfo ``split``;
     relative to ``data_root``); class names from the dataset's ``dataset_meta``.
 
-    ``fusion`` / ``transform`` / ``frame`` / ``tracker_cfg`` as in ``tools/geoloc.py``
-    (None: its defaults); ``pred_dir``, if given, also receives the prediction files.
+    ``config`` is a geo-localization config (``configs/geoloc/*.py``; None: ``default.py``),
+    ``fusion`` / ``transform`` / ``frame`` / ``tracker_cfg`` override it as in
+    ``tools/geoloc.py``; ``pred_dir``, if given, also receives the prediction files.
     """
 
     default_prefix = 'geo'
 
-    def __init__(self, data_root: str, ann_file: str, fusion: Optional[str] = None,
+    def __init__(self, data_root: str, ann_file: str, config=None, fusion: Optional[str] = None,
                  transform: Optional[str] = None, frame: Optional[str] = None,
                  tracker_cfg=None, threshold_m: float = 1.0, all_gt: bool = False,
                  score_thr: float = 0.0, pred_dir: Optional[str] = None,
@@ -42,9 +43,9 @@ class RZDGGeoMetric(BaseMetric):
         super().__init__(collect_device=collect_device, prefix=prefix)
         self.data_root = data_root
         self.ann_file = osp.join(data_root, ann_file)   # an absolute ann_file stays as it is
-        self.geo_options = {k: v for k, v in dict(fusion=fusion, transform=transform,
-                                                  frame=frame, tracker_cfg=tracker_cfg).items()
-                            if v is not None}
+        self.geo_options = {k: v for k, v in dict(
+            config=config, fusion=fusion, transform=transform, frame=frame,
+            tracker_cfg=tracker_cfg).items() if v is not None}
         self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
         self.pred_dir = pred_dir
 

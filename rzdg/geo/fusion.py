@@ -32,13 +32,14 @@ TRANSFORMS = ('exact', 'paper', 'paper_signed')
 
 @dataclass(frozen=True)
 class FusionParams:
-    """Observation noise model of the weighted fusions (m, m per m of range)."""
+    """Observation noise model of the fusions (m, m per m of range): the geo config's
+    ``fusion`` section less its ``method``."""
 
-    sigma0_m: float = 0.1
-    sigma_per_m: float = 0.035
-    robust_c: float = 4.0      # Tukey biweight cut-off, in (scaled) sigmas
-    min_scale: float = 0.05    # floor of the data-driven residual scale
-    iterations: int = 10
+    sigma0_m: float
+    sigma_per_m: float
+    robust_c: float      # Tukey biweight cut-off, in (scaled) sigmas
+    min_scale: float     # floor of the data-driven residual scale
+    iterations: int
 
 
 @dataclass
@@ -145,9 +146,12 @@ def _weighted(points, sigma, scores, params: FusionParams, robust: bool):
 
 
 def fuse_tracklet(obs_idx, obs: SceneObservations, scene: SceneFrame, method: str = 'wmean',
-                  transform: str = 'exact', params: FusionParams = FusionParams()):
+                  transform: str = 'exact', params: FusionParams | None = None):
     """One tracklet's observations (indices into ``obs``, time order) -> (ENU position (3,),
-    1-sigma horizontal uncertainty in m)."""
+    1-sigma horizontal uncertainty in m); ``params`` None: the default config's."""
+    if params is None:
+        from rzdg.geo.config import fusion_params, load_geoloc_config
+        params = fusion_params(load_geoloc_config())
     obs_idx = np.asarray(obs_idx, dtype=np.int64)
     if len(obs_idx) == 0:
         raise ValueError('a tracklet needs at least one observation')

@@ -18,11 +18,12 @@ from rzdg.tracking.tracker import Tracklet
 
 @dataclass(frozen=True)
 class MergeParams:
-    """Merge radius (m): at least ``dist_m``, ``sigma_k`` combined sigmas, at most ``max_m``."""
+    """Merge radius (m): at least ``dist_m``, ``sigma_k`` combined sigmas, at most ``max_m``
+    (the geo config's ``merge`` section)."""
 
-    dist_m: float = 1.0
-    sigma_k: float = 2.0
-    max_m: float = 3.0
+    dist_m: float
+    sigma_k: float
+    max_m: float
 
     @classmethod
     def from_dict(cls, cfg):

@@ -9,30 +9,27 @@ pyproj / shapely only.
 from __future__ import annotations
 
 import logging
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
 from rzdg.datasets.readers import (IGNORE_CLASS, GeoObject, RZDGFormatError, RZDGRoot,
                                    read_label)
+from rzdg.geo.config import fusion_params, load_geoloc_config
 from rzdg.geo.exact import SceneFrame
-from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, FusionParams, SceneObservations,
-                             fuse_tracklet, observation_enu)
+from rzdg.geo.fusion import FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet, observation_enu
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
 from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
-from rzdg.geo.poses import DEFAULT_HEADING_Q, smooth_poses
+from rzdg.geo.poses import smooth_poses
 from rzdg.structures.frames import Calibration, Pose
-from rzdg.tracking.config import FRAMES, load_tracker_config
+from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
 
 logger = logging.getLogger(__name__)
 
 SPLITS = ('train', 'val', 'test', 'all')
-# the best combination measured by tools/benchmark_geo.py (README "Geo-localization")
-DEFAULT_FUSION = 'robust'
-DEFAULT_TRANSFORM = 'exact'
 
 
 # ---------------------------------------------------------------- data
@@ -222,19 +219,17 @@ def _scene_boxes(scene: SceneData, geo: SceneFrame, world: bool):
     return frame_idx, cam[:, :3], boxes, ranges
 
 
-def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
-                   fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
-                   frame: str | None = None,
-                   fusion_params: FusionParams = FusionParams()) -> list[GeoPrediction]:
-    """Track a scene's boxes, fuse every tracklet and place it in WGS84."""
+def localize_scene(scene: SceneData, config: dict | None = None) -> list[GeoPrediction]:
+    """Track a scene's boxes, fuse every tracklet and place it in WGS84, as the geo config
+    (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says."""
+    config = load_geoloc_config(config)
+    fusion, transform = config['fusion']['method'], config['transform']['method']
+    frame = config['transform']['tracking_frame']
     if fusion not in FUSIONS:
         raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')
     if transform not in TRANSFORMS:
         raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
-    cfg = load_tracker_config(tracker_cfg)
-    frame = frame or cfg.get('frame', 'sensor')
-    if frame not in FRAMES:
-        raise ValueError(f'unknown tracking frame {frame!r}; expected one of {FRAMES}')
+    params = fusion_params(config)
     if not scene.frames:
         return []
     geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
@@ -242,7 +237,7 @@ def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
     classes = np.concatenate([f.classes for f in scene.frames]) if len(boxes) else \
         np.zeros(0, dtype=object)
     scores = np.concatenate([f.scores for f in scene.frames]) if len(boxes) else np.zeros(0)
-    tracker = RZDGTracker.from_config({**cfg, 'frame': frame})
+    tracker = RZDGTracker.from_config(config['tracker'])
     starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
     for i, fr in enumerate(scene.frames):
         sl = slice(starts[i], starts[i + 1])
@@ -255,10 +250,10 @@ def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
                             ranges, scores)
 
     def fuse(t):
-        return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, fusion_params)
+        return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, params)
 
     fused = [fuse(t) for t in tracklets]
-    merge = MergeParams.from_dict(cfg.get('merge'))
+    merge = MergeParams.from_dict(config['merge'])
     if merge is not None:
         tracklets, fused = merge_tracklets(tracklets, fused, fuse, merge, len(scene.frames))
     lat, lon, alt = geo.to_wgs84(np.array([p for p, _ in fused]))
@@ -290,23 +285,22 @@ def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
     return summarize(per_scene, threshold_m)
 
 
-def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
-               fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
+def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
+               fusion: str | None = None, transform: str | None = None,
                frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
                all_gt: bool = False, noise=None, matcher: str = 'hungarian',
-               class_agnostic: bool = False, fusion_params: FusionParams = FusionParams(),
-               heading_q: float = DEFAULT_HEADING_Q, out=None, geojson=None,
-               plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
+               class_agnostic: bool = False, heading_q: float | None = None, out=None,
+               geojson=None, plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
                progress: bool = True, detections: dict | None = None) -> dict:
     """Geo-localize a split of a dataset and evaluate it.
 
     ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
     predictions ``<pred_dir>/<frame>.txt``, ``detections`` the same in memory
-    (``{frame id: [LabelObject with score]}``, as RZDGGeoMetric passes them); ``noise`` (spec string, dict or
-    :class:`NoiseConfig`) perturbs them.  ``tracker_cfg``: a config path or dict (default:
-    :data:`rzdg.tracking.config.DEFAULT_TRACKER`), ``frame`` overrides its tracking frame.
-    ``heading_q`` smooths the GNSS/INS headings (:mod:`rzdg.geo.poses`; 0: raw, as the
-    paper).
+    (``{frame id: [LabelObject with score]}``, as RZDGGeoMetric passes them); ``noise`` (spec
+    string, dict or :class:`NoiseConfig`) perturbs them.  ``config``: a geo-localization config
+    (``configs/geoloc/*.py`` path or dict; None: ``default.py``); ``fusion``, ``transform``,
+    ``frame`` (tracking frame), ``tracker_cfg`` (the ``tracker`` section, a dict or a config
+    path) and ``heading_q`` (:mod:`rzdg.geo.poses`; 0: raw, as the paper) override it.
     Writes ``out`` (JSON), ``geojson`` and ``plot`` (PNG) atomically when given and returns
     the results dict (``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
     ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects``, ...).
@@ -324,8 +318,10 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
     if pred_dir is not None and not Path(pred_dir).is_dir():
         raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
     noise_cfg = NoiseConfig.parse(noise)
-    cfg = load_tracker_config(tracker_cfg)
-    frame = frame or cfg.get('frame', 'sensor')
+    cfg = load_geoloc_config(
+        config, fusion=fusion, transform=transform, frame=frame, heading_q=heading_q,
+        tracker=None if tracker_cfg is None else load_tracker_config(tracker_cfg))
+    heading_q = cfg['headings']['smooth_q']
     data = RZDGRoot(root)
     scenes = scene_key_frames(data, split, pred_dir, detections)
     if not scenes:
@@ -339,8 +335,7 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
         for note in data_scene.notes:
             logger.info(note)
         num_frames += len(frame_ids)
-        predictions[scene] = localize_scene(data_scene, cfg, fusion, transform, frame,
-                                            fusion_params)
+        predictions[scene] = localize_scene(data_scene, cfg)
         ground_truth[scene] = data_scene.gt
         trajectories[scene] = np.array([[f.pose.lat_deg, f.pose.lon_deg]
                                         for f in data_scene.frames])
@@ -351,12 +346,12 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
         num_frames=num_frames, num_predictions=len(all_preds),
         num_gt=sum(len(g) for g in ground_truth.values() if g is not None),
         settings=dict(data=str(root), split=split, boxes=boxes,
-                      pred_dir=None if pred_dir is None else str(pred_dir), fusion=fusion,
-                      transform=transform, frame=frame, tracker=cfg, matcher=matcher,
+                      pred_dir=None if pred_dir is None else str(pred_dir),
+                      fusion=cfg['fusion']['method'], transform=cfg['transform']['method'],
+                      frame=cfg['transform']['tracking_frame'], matcher=matcher,
                       class_agnostic=class_agnostic, all_gt=all_gt,
                       noise=None if noise_cfg is None else noise_cfg.as_dict(),
-                      heading_q=heading_q,
-                      fusion_params=asdict(fusion_params)),
+                      heading_q=heading_q, config=cfg),
         objects=[p.properties() for p in all_preds])
     _write_outputs(results, all_preds, ground_truth, trajectories, out, geojson, plot,
                    zone_link_m, zone_buffer_m, threshold_m)

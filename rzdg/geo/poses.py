@@ -17,8 +17,6 @@ from filterpy.kalman import KalmanFilter
 
 from rzdg.structures.frames import Pose
 
-DEFAULT_HEADING_Q = 0.003
-
 
 def heading_noise_rad(yaw_unwrapped_rad) -> float:
     """Std of white noise on a smooth angle sequence, from its second differences (robust)."""
@@ -28,7 +26,7 @@ def heading_noise_rad(yaw_unwrapped_rad) -> float:
     return float(1.4826 * np.median(np.abs(d2 - np.median(d2))) / np.sqrt(6.0))
 
 
-def smooth_headings_rad(times_s, yaw_unwrapped_rad, q: float = DEFAULT_HEADING_Q,
+def smooth_headings_rad(times_s, yaw_unwrapped_rad, q: float,
                         noise_rad: float | None = None) -> np.ndarray:
     """RTS-smoothed unwrapped headings (rad) of strictly increasing ``times_s``."""
     t = np.asarray(times_s, dtype=np.float64)
@@ -49,8 +47,9 @@ def smooth_headings_rad(times_s, yaw_unwrapped_rad, q: float = DEFAULT_HEADING_Q
     return smoothed[:, 0, 0]
 
 
-def smooth_poses(poses: list[Pose], times_s, q: float = DEFAULT_HEADING_Q) -> list[Pose]:
-    """Poses with their headings smoothed (see module doc); ``q <= 0`` returns them as is."""
+def smooth_poses(poses: list[Pose], times_s, q: float) -> list[Pose]:
+    """Poses with their headings smoothed (see module doc; ``q``: the geo config's
+    ``headings.smooth_q``); ``q <= 0`` returns them as is."""
     if q <= 0 or len(poses) < 3:
         return list(poses)
     yaw = np.unwrap(np.radians([p.yaw_deg for p in poses]))

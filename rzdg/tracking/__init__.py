@@ -4,12 +4,11 @@ Pure numpy / scipy / filterpy / shapely. :mod:`rzdg.openmmlab` registers :class:
 mmengine's ``MODELS`` (``dict(type='RZDGTracker', ...)``); nothing here needs it.
 """
 from rzdg.tracking.association import cost_matrix, dist_3d, gate_to_cost, iou_3d, match
-from rzdg.tracking.config import (DEFAULT_TRACKER, PAPER_TRACKER, ClassTrackerConfig,
-                                  load_tracker_config)
+from rzdg.tracking.config import ClassTrackerConfig, load_tracker_config
 from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import ConstantVelocityKF, KFParams
 from rzdg.tracking.tracker import RZDGTracker, Tracklet
 
-__all__ = ['ClassTrackerConfig', 'ConstantVelocityKF', 'DEFAULT_TRACKER',
-           'KFParams', 'LifeCycle', 'PAPER_TRACKER', 'RZDGTracker', 'Tracklet',
-           'cost_matrix', 'dist_3d', 'gate_to_cost', 'iou_3d', 'load_tracker_config', 'match']
+__all__ = ['ClassTrackerConfig', 'ConstantVelocityKF', 'KFParams', 'LifeCycle', 'RZDGTracker',
+           'Tracklet', 'cost_matrix', 'dist_3d', 'gate_to_cost', 'iou_3d', 'load_tracker_config',
+           'match']

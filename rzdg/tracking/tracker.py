@@ -2,8 +2,8 @@
 one-to-one association, life cycle; confirmed tracks come out as :class:`Tracklet`s.
 
 Boxes are ``(x, y, z_bottom, l, w, h, yaw)`` in one z-up metric frame per step: the frame's
-LiDAR frame (``frame='sensor'``, the paper: static objects move with minus the ego motion) or
-the scene's ENU frame (``frame='world'``: static objects stay put).  The caller converts boxes
+LiDAR frame (tracking frame ``'sensor'``, the paper: static objects move with minus the ego
+motion) or the scene's ENU frame (``'world'``: static objects stay put).  The caller converts boxes
 (see :mod:`rzdg.geo.pipeline`); the tracker itself does not care which frame it is.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ from scipy.spatial.distance import cdist
 
 from rzdg.tracking.association import assign, cost_matrix, gate_to_cost
 from rzdg.tracking.batch_kf import BatchedCVKF
-from rzdg.tracking.config import FRAMES, PAPER_TRACKER, ClassTrackerConfig
+from rzdg.tracking.config import ClassTrackerConfig
 from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import KFParams
 
@@ -57,29 +57,24 @@ class RZDGTracker:
     All tracks share one :class:`~rzdg.tracking.batch_kf.BatchedCVKF` (one predict and one
     update per step); association and life-cycle rules stay per class.
 
-    Args mirror a tracker config (:data:`rzdg.tracking.config.PAPER_TRACKER`): ``classes`` maps
-    a class name to its :class:`ClassTrackerConfig` dict (``'default'`` covers others),
-    ``score_thr`` drops weaker detections, ``use_timestamps`` makes the velocity per second
-    (else per step, as AB3DMOT), ``kf`` the :class:`KFParams`, ``frame`` records which frame
-    the caller feeds (``'sensor'`` or ``'world'``), ``merge`` the caller's tracklet merging
-    settings (:mod:`rzdg.geo.merge`; None: off), kept here so one config holds the whole stage.
+    Args are the ``tracker`` section of a geo-localization config (``configs/geoloc/*.py``):
+    ``classes`` maps a class name to its :class:`ClassTrackerConfig` dict (``'default'`` covers
+    others; None: ClassTrackerConfig's defaults for every class), ``score_thr`` drops weaker
+    detections, ``use_timestamps`` makes the velocity per second (else per step, as AB3DMOT),
+    ``kf`` the :class:`KFParams`.
     """
 
-    def __init__(self, classes: dict | None = None, frame: str = 'sensor',
-                 score_thr: float = 0.2, use_timestamps: bool = False,
-                 early_output: bool = False, kf: dict | None = None,
-                 merge: dict | None = None, **unused):
+    def __init__(self, classes: dict | None = None, score_thr: float = 0.2,
+                 use_timestamps: bool = False, early_output: bool = False,
+                 kf: dict | None = None, **unused):
         unused.pop('type', None)
         if unused:
             raise ValueError(f'unknown tracker keys {sorted(unused)}')
-        if frame not in FRAMES:
-            raise ValueError(f'tracker frame must be one of {FRAMES}, got {frame!r}')
-        self.frame, self.score_thr = frame, float(score_thr)
+        self.score_thr = float(score_thr)
         self.use_timestamps, self.early_output = bool(use_timestamps), bool(early_output)
-        classes = PAPER_TRACKER['classes'] if classes is None else classes
+        classes = {'default': {}} if classes is None else classes
         self.class_cfgs = {c: ClassTrackerConfig.from_dict(dict(v)) for c, v in classes.items()}
         self.kf_params = KFParams.from_dict(kf)
-        self.merge = None if merge is None else dict(merge)
         self.reset()
 
     @classmethod

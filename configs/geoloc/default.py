@@ -1,0 +1,29 @@
+# RZDG's geo-localization, the best measured by tools/benchmark_geo.py (README "Geo-localization").
+# Read by tools/geoloc.py, RZDGGeoMetric, tools/demo.py and the benchmarks (rzdg/geo/config.py);
+# every geo-localization setting lives here or in paper.py, nowhere else.
+
+# AB3DMOT-style tracker: a 2 m gate widened by 0.1 m per metre of range (GNSS/INS heading noise
+# moves far detections most), measurement noise growing with range, 2 hits to confirm, 4 missed
+# key frames to die.
+tracker = dict(
+    type='RZDGTracker',
+    score_thr=0.2,
+    use_timestamps=True,
+    early_output=False,
+    kf=dict(init_std=1.0, init_vel_std=0.5, process_std=0.05, process_vel_std=0.05,
+            meas_std=0.1, meas_std_per_m=0.035, meas_yaw_std_rad=1.0),
+    classes=dict(
+        road_beacon=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2,
+                         max_age=4, gate_per_m=0.1),
+        barrier=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2, max_age=4,
+                     gate_per_m=0.1)))
+# tracklets of one static object split by a lost track are merged (rzdg/geo/merge.py)
+merge = dict(dist_m=1.0, sigma_k=2.0, max_m=3.0)
+# one position per tracklet: Tukey-weighted, range-dependent observation noise
+fusion = dict(method='robust', sigma0_m=0.1, sigma_per_m=0.035, robust_c=4.0, min_scale=0.05,
+              iterations=10)
+# camera-rect -> WGS84 through the full calibration and pose; tracking in the scene's ENU frame,
+# where static objects stay put
+transform = dict(method='exact', tracking_frame='world')
+# GNSS/INS headings smoothed with this yaw-acceleration noise (rad^2/s^3, rzdg/geo/poses.py)
+headings = dict(smooth_q=0.003)

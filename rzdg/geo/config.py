@@ -1,0 +1,59 @@
+"""The geo-localization config: sections ``tracker``, ``merge``, ``fusion``, ``transform`` and
+``headings`` of ``configs/geoloc/*.py``, the one home of every geo-localization setting.
+
+Plain Python files: read with ``runpy`` (no OpenMMLab needed), or with mmengine's ``Config`` when
+they inherit (``_base_``, as ``paper.py`` does).
+"""
+from __future__ import annotations
+
+import copy
+import runpy
+from pathlib import Path
+
+CONFIG_DIR = Path(__file__).resolve().parents[2] / 'configs' / 'geoloc'
+DEFAULT_CONFIG = CONFIG_DIR / 'default.py'
+PAPER_CONFIG = CONFIG_DIR / 'paper.py'
+SECTIONS = ('tracker', 'merge', 'fusion', 'transform', 'headings')
+FRAMES = ('sensor', 'world')
+
+
+def _read(path: Path) -> dict:
+    if not path.is_file():
+        raise FileNotFoundError(f'{path}: geo-localization config not found')
+    namespace = runpy.run_path(str(path))
+    if '_base_' in namespace:
+        from mmengine.config import Config
+        namespace = Config.fromfile(str(path)).to_dict()
+    return {k: v for k, v in namespace.items() if k in SECTIONS}
+
+
+def load_geoloc_config(source=None, fusion: str | None = None, transform: str | None = None,
+                       frame: str | None = None, tracker: dict | None = None,
+                       heading_q: float | None = None) -> dict:
+    """The sections of a config file (``None``: ``configs/geoloc/default.py``) or of a dict,
+    with the command-line style overrides applied. Returns a fresh dict."""
+    cfg = copy.deepcopy(dict(source)) if isinstance(source, dict) else \
+        _read(Path(source) if source is not None else DEFAULT_CONFIG)
+    missing = [s for s in SECTIONS if s not in cfg]
+    if missing:
+        raise ValueError(f'geo-localization config lacks the sections {missing}')
+    if fusion is not None:
+        cfg['fusion']['method'] = fusion
+    if transform is not None:
+        cfg['transform']['method'] = transform
+    if frame is not None:
+        cfg['transform']['tracking_frame'] = frame
+    if tracker is not None:
+        cfg['tracker'] = copy.deepcopy(dict(tracker))
+    if heading_q is not None:
+        cfg['headings']['smooth_q'] = float(heading_q)
+    if cfg['transform'].get('tracking_frame') not in FRAMES:
+        raise ValueError(f"transform.tracking_frame must be one of {FRAMES}, got "
+                         f"{cfg['transform'].get('tracking_frame')!r}")
+    return cfg
+
+
+def fusion_params(cfg: dict):
+    """The config's :class:`~rzdg.geo.fusion.FusionParams` (its ``fusion`` less ``method``)."""
+    from rzdg.geo.fusion import FusionParams
+    return FusionParams(**{k: v for k, v in cfg['fusion'].items() if k != 'method'})
