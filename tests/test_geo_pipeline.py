@@ -17,7 +17,7 @@ from rzdg.geo.exact import SceneFrame, cam_to_wgs84
 from rzdg.geo.fusion import SceneObservations, circular_mean_deg, fuse_tracklet, mean_pose
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import haversine_m
-from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
+from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.geo.paper import paper_cam_to_latlon
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
 from rzdg.geo.poses import heading_noise_rad, smooth_poses

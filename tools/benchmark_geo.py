@@ -41,7 +41,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from rzdg.datasets.readers import RZDGRoot  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
-from rzdg.geo.noise import PRESETS, NoiseConfig  # noqa: E402
+from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
 from rzdg.geo.exact import SceneFrame  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config  # noqa: E402
 from rzdg.geo.pipeline import (_scene_boxes,  # noqa: E402

@@ -10,7 +10,7 @@ geo-localization.
 2. The detector (default: the committed CPU PointPillars, checkpoints/, trained by
    tools/benchmark_learning.py) runs on it through tools/test.py.
 3. The tracker-based geo-localization runs with the ground-truth boxes, with simulated
-   detector noise (``rzdg/geo/noise.py``) and with the detector's predictions, for the fusions
+   detector noise (``rzdg/sim/noise.py``) and with the detector's predictions, for the fusions
    LF / WA (the paper) / robust (ours) x the paper's and the exact transform: one table.
 4. The default combination writes ``OUT/results.json``, ``OUT/objects.geojson`` (objects and
    roadwork-zone polygons) and ``OUT/map.png``.

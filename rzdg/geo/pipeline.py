@@ -21,7 +21,7 @@ from rzdg.geo.exact import SceneFrame
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet, observation_enu
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
-from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
+from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.geo.poses import smooth_poses
 from rzdg.structures.frames import Calibration, Pose
 from rzdg.tracking.config import load_tracker_config

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from rzdg.datasets.readers import LabelObject, format_calib, format_label, format_pose
-from rzdg.geo.noise import NoiseConfig, noisy_pose
+from rzdg.sim.noise import NoiseConfig, noisy_pose
 from rzdg.structures.frames import (Calibration, ENUFrame, invert_rigid,
                                     lidar_box_corners, lidar_boxes_to_cam, rot_x, rot_y, rot_z,
                                     to_homogeneous)

@@ -1,7 +1,8 @@
-"""Detector-noise simulation on ground-truth boxes, to study the pipeline between "GT boxes" and
-a real detector: every frame's boxes get centre jitter (growing with range), yaw and size noise,
-random misses (likelier far away) and Poisson false positives; the ego pose can get GNSS/INS
-noise (the paper's simulator: 20 mm position, 2 degrees heading).  Everything is seeded per
+"""Simulated detector and GNSS/INS noise on loaded data (the geo pipeline applies it at
+loading), to study geo-localization between "GT boxes" and a real detector: every frame's boxes
+get centre jitter (growing with range), yaw and size noise, random misses (likelier far away)
+and Poisson false positives; the ego pose can get GNSS/INS noise (the paper's simulator: 20 mm
+position, 2 degrees heading).  Everything is seeded per
 (seed, frame id), so a frame's noise does not depend on which other frames are processed.
 
 Spec strings (``tools/geoloc.py --noise``): a preset name, ``key=value`` pairs, or both, comma
