@@ -44,8 +44,8 @@ from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
 from rzdg.geo.exact import SceneFrame  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config  # noqa: E402
-from rzdg.geo.pipeline import (_scene_boxes,  # noqa: E402
-                               evaluate, load_scene, localize_scene, scene_key_frames)
+from rzdg.datasets.scenes import scene_key_frames  # noqa: E402
+from rzdg.geo.pipeline import _scene_boxes, evaluate, load_scene, localize_scene  # noqa: E402
 from rzdg.geo.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402

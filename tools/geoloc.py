@@ -23,7 +23,8 @@ from rzdg.datasets.readers import RZDGFormatError  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, FRAMES  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.geo.metrics import MATCHERS  # noqa: E402
-from rzdg.geo.pipeline import SPLITS, run_geoloc  # noqa: E402
+from rzdg.datasets.scenes import SPLITS  # noqa: E402
+from rzdg.geo.pipeline import run_geoloc  # noqa: E402
 
 
 def parse_args(argv=None):
