@@ -21,7 +21,7 @@ from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.geo.paper import paper_cam_to_latlon
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
 from rzdg.geo.poses import heading_noise_rad, smooth_poses
-from rzdg.geo.synth import SynthConfig, synth_calibration, write_synthetic_dataset
+from rzdg.sim.synth import SynthConfig, synth_calibration, write_synthetic_dataset
 from rzdg.geo.zones import build_zones, cluster_single_linkage, to_geojson
 from rzdg.structures.frames import ENUFrame, Pose
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config

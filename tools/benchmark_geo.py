@@ -13,7 +13,7 @@
    detector noise on top; at 10 Hz key frames (the paper's sim) and 2 Hz (its real data).
 
 Scenes come from the simulator :mod:`rzdg.sim` (default when installed; generated noise-free,
-the noise is added when loading) or from :mod:`rzdg.geo.synth` (``--source synth``), seeded
+the noise is added when loading) or from :mod:`rzdg.sim.synth` (``--source synth``), seeded
 with ``--seed`` (default 1000, not a seed the defaults were tuned on: the scenes are unseen),
 or from an existing dataset (``--data ROOT --split val``, its own poses).
 
@@ -46,7 +46,7 @@ from rzdg.geo.exact import SceneFrame  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config  # noqa: E402
 from rzdg.datasets.scenes import scene_key_frames  # noqa: E402
 from rzdg.geo.pipeline import _scene_boxes, evaluate, load_scene, localize_scene  # noqa: E402
-from rzdg.geo.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
+from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
@@ -73,7 +73,7 @@ PIPELINES = {'default': DEFAULT_CONFIG, 'paper': PAPER_CONFIG}
 
 
 def synth_dataset(folder, regime: str, scenes: int, seed: int, **overrides) -> Path:
-    """Scenes of rzdg.geo.synth (geometry only), noise-free poses."""
+    """Scenes of rzdg.sim.synth (geometry only), noise-free poses."""
     reg = REGIMES[regime]
     cfg = SynthConfig(num_scenes=scenes, seed=seed, splits=('val',),
                       frames_per_scene=reg['frames'] // reg['key_every'],

@@ -33,13 +33,16 @@ def clean_pose(pose: Pose) -> Pose:
 
 def write_frame(root: Path, top: str, frame_id: str, calib, image_rgb, points, pose,
                 labels=None, track_ids=None, mask=None):
-    """One frame: calib, image_0, lidar, oxts, and label_0 / track_0 / mask_0 when given."""
+    """One frame: calib, oxts, and image_0 / lidar / label_0 / track_0 / mask_0 when given
+    (the geometry-only scenes of :mod:`rzdg.sim.synth` have no image or LiDAR)."""
     base = Path(root) / top
     atomic_write_text(base / 'calib' / f'{frame_id}.txt', format_calib(calib))
-    bgr = np.ascontiguousarray(image_rgb[..., ::-1])
-    atomic_write_bytes(base / 'image_0' / f'{frame_id}.png', _png(bgr))
-    atomic_write_bytes(base / 'lidar' / f'{frame_id}.bin',
-                       np.ascontiguousarray(points, dtype='<f4').tobytes())
+    if image_rgb is not None:
+        bgr = np.ascontiguousarray(image_rgb[..., ::-1])
+        atomic_write_bytes(base / 'image_0' / f'{frame_id}.png', _png(bgr))
+    if points is not None:
+        atomic_write_bytes(base / 'lidar' / f'{frame_id}.bin',
+                           np.ascontiguousarray(points, dtype='<f4').tobytes())
     atomic_write_text(base / 'oxts' / f'{frame_id}.txt', format_pose(clean_pose(pose)))
     if labels is not None:
         atomic_write_text(base / 'label_0' / f'{frame_id}.txt',

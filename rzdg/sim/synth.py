@@ -5,8 +5,8 @@ road beacons, on both sides); every key frame gets the exact labels of the visib
 (camera-rect, through :mod:`rzdg.structures.frames`), their ``track_0`` ids, a calibration and
 an oxts pose; each scene gets its ``sequences`` file and surveyed ``geo_gt`` (plus objects the
 drive never sees, to exercise ground-truth selection).  Poses can carry GNSS/INS noise (the
-paper's simulator: 20 mm, 2 degrees heading) while labels stay exact.  No images or LiDAR: the
-full simulator is :mod:`rzdg.sim`; this writer only needs the readers' format functions.
+paper's simulator: 20 mm, 2 degrees heading) while labels stay exact.  RZDG-Sim's geometry-only
+mode: no images or LiDAR, written by the simulator's own writer (:mod:`rzdg.sim.writer`).
 """
 from __future__ import annotations
 
@@ -15,12 +15,12 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import LabelObject, format_calib, format_label, format_pose
+from rzdg.datasets.readers import LabelObject
 from rzdg.sim.noise import NoiseConfig, noisy_pose
+from rzdg.sim.writer import write_frame, write_geo_gt, write_imageset, write_sequence
 from rzdg.structures.frames import (Calibration, ENUFrame, invert_rigid,
                                     lidar_box_corners, lidar_boxes_to_cam, rot_x, rot_y, rot_z,
                                     to_homogeneous)
-from rzdg.utils.io import atomic_write_text
 
 IMAGE_W, IMAGE_H = 1280, 720
 DIMS_HWL = {'road_beacon': (1.0, 0.25, 0.12), 'barrier': (1.0, 0.2, 1.6)}
@@ -157,7 +157,6 @@ def write_synthetic_dataset(root, cfg: SynthConfig = SynthConfig()) -> dict:
     root = Path(root)
     rng = np.random.default_rng(cfg.seed)
     calib = synth_calibration(cfg.extrinsic_yaw_deg)
-    calib_text = format_calib(calib)
     pose_noise = NoiseConfig(pose_pos_std_m=cfg.pose_pos_std_m,
                              pose_heading_std_deg=cfg.pose_heading_std_deg, seed=cfg.seed)
     splits, summary, next_frame = {}, {}, 0
@@ -171,7 +170,6 @@ def write_synthetic_dataset(root, cfg: SynthConfig = SynthConfig()) -> dict:
         ids = list(range(1, len(objects) + 1))
         phase = rng.uniform(0, 2 * np.pi, 2)
         frame_ids, seen = [], set()
-        seq_lines = [f'# scene: {scene}\n']
         for k in range(n_seq):
             frame_id = f'{next_frame:06d}'
             next_frame += 1
@@ -184,29 +182,21 @@ def write_synthetic_dataset(root, cfg: SynthConfig = SynthConfig()) -> dict:
             imu_to_enu[:3, 3] = [xy[k, 0], xy[k, 1], 0.9]
             true_pose = enu.pose_from_enu(imu_to_enu)
             pose = noisy_pose(true_pose, pose_noise, frame_id)
-            seq_lines.append(f'{frame_id} {k * cfg.frame_dt_s:.3f}\n')
-            folder = root / 'training'
-            atomic_write_text(folder / 'calib' / f'{frame_id}.txt', calib_text)
-            atomic_write_text(folder / 'oxts' / f'{frame_id}.txt', format_pose(pose))
             if k % cfg.key_every:
+                write_frame(root, 'training', frame_id, calib, None, None, pose)
                 continue
             labels, lab_ids = _labels(objects, ids, calib, imu_to_enu, cfg.max_range_m)
             seen.update(lab_ids)
-            atomic_write_text(folder / 'label_0' / f'{frame_id}.txt',
-                              ''.join(format_label(o) for o in labels))
-            atomic_write_text(folder / 'track_0' / f'{frame_id}.txt',
-                              ''.join(f'{i}\n' for i in lab_ids))
+            write_frame(root, 'training', frame_id, calib, None, None, pose, labels, lab_ids)
             splits.setdefault(cfg.splits[si % len(cfg.splits)], []).append(frame_id)
-        atomic_write_text(root / 'sequences' / f'{scene}.txt', ''.join(seq_lines))
+        write_sequence(root, scene, frame_ids, np.arange(n_seq) * cfg.frame_dt_s)
         pos = np.array([[o[1], o[2], 0.0] for o in objects])
         lat, lon, h = enu.to_wgs84(pos)
-        atomic_write_text(root / 'geo_gt' / f'{scene}.txt', ''.join(
-            f'{i} {o[0]} {la:.10f} {lo:.10f} {hh:.4f}\n'
-            for i, o, la, lo, hh in zip(ids, objects, lat, lon, h)))
+        write_geo_gt(root, scene, [(i, o[0], la, lo, hh)
+                                   for i, o, la, lo, hh in zip(ids, objects, lat, lon, h)])
         summary[scene] = dict(frames=frame_ids, split=cfg.splits[si % len(cfg.splits)],
                               object_ids=ids, classes=[o[0] for o in objects],
                               lat_deg=lat, lon_deg=lon, seen_ids=sorted(seen))
     for name in ('train', 'val', 'test'):
-        atomic_write_text(root / 'ImageSets' / f'{name}.txt',
-                          ''.join(f'{f}\n' for f in splits.get(name, [])))
+        write_imageset(root, name, splits.get(name, []))
     return summary
