@@ -63,27 +63,26 @@ def synth_calibration(extrinsic_yaw_deg: float = 0.7) -> Calibration:
                        Tr_velo_to_cam=velo_to_cam, Tr_imu_to_velo=imu_to_velo)
 
 
+def _arc(s, kappa: float, yaw0: float):
+    """(east, north) and ENU yaw at arc length ``s`` of a constant-curvature drive from the
+    origin."""
+    yaw = yaw0 + kappa * s
+    if abs(kappa) < 1e-9:
+        return s * np.cos(yaw0), s * np.sin(yaw0), yaw
+    return (np.sin(yaw) - np.sin(yaw0)) / kappa, -(np.cos(yaw) - np.cos(yaw0)) / kappa, yaw
+
+
 def _path(rng, cfg: SynthConfig, n: int):
     """Ego (east, north) positions, ENU yaw and arc length of n sequence frames."""
     kappa = rng.uniform(-cfg.max_curvature_per_m, cfg.max_curvature_per_m)
     yaw0 = rng.uniform(-np.pi, np.pi)
     s = np.arange(n) * cfg.speed_mps * cfg.frame_dt_s
-    yaw = yaw0 + kappa * s
-    if abs(kappa) < 1e-9:
-        x, y = s * np.cos(yaw0), s * np.sin(yaw0)
-    else:
-        x = (np.sin(yaw) - np.sin(yaw0)) / kappa
-        y = -(np.cos(yaw) - np.cos(yaw0)) / kappa
+    x, y, yaw = _arc(s, kappa, yaw0)
     return np.column_stack([x, y]), yaw, s, kappa, yaw0
 
 
 def _point_on_path(s, lateral, kappa, yaw0):
-    yaw = yaw0 + kappa * s
-    if abs(kappa) < 1e-9:
-        x, y = s * np.cos(yaw0), s * np.sin(yaw0)
-    else:
-        x = (np.sin(yaw) - np.sin(yaw0)) / kappa
-        y = -(np.cos(yaw) - np.cos(yaw0)) / kappa
+    x, y, yaw = _arc(s, kappa, yaw0)
     # lateral > 0: left of the driving direction
     return np.array([x - lateral * np.sin(yaw), y + lateral * np.cos(yaw)]), yaw
 
