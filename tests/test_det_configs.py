@@ -28,9 +28,9 @@ def _no_url(node):
 def test_config_builds_without_downloads(path):
     from mmdet3d.registry import MODELS
     from mmengine.registry import DefaultScope
-    import rzdg  # noqa: F401
+    import rzdg.openmmlab  # noqa: F401
     cfg = Config.fromfile(path)
-    assert cfg.custom_imports.imports == ['rzdg']
+    assert cfg.custom_imports.imports == ['rzdg.openmmlab']
     assert _no_url(cfg._cfg_dict.to_dict())
     with DefaultScope.overwrite_default_scope('mmdet3d'):
         model = MODELS.build(cfg.model)
@@ -135,6 +135,7 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
     assert 'road_beacon AP40' in out and 'geo-localization @1.00 m' in out
     saved = json.loads((tmp_path / 'test' / 'metrics.json').read_text())
     assert saved['geo/f1'] == pytest.approx(metrics['geo/f1'])
+    assert saved['inference_ms_per_frame'] == pytest.approx(metrics['inference_ms_per_frame'])
     # per-frame predictions that tools/geoloc.py --pred reads: the model's own boxes
     from rzdg.datasets.readers import CLASSES
     from rzdg.utils.safe_pickle import load_pickle

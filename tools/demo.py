@@ -10,7 +10,7 @@ geo-localization.
 2. The detector (default: the committed CPU PointPillars, checkpoints/, trained by
    tools/benchmark_learning.py) runs on it through tools/test.py.
 3. The tracker-based geo-localization runs with the ground-truth boxes, with simulated
-   detector noise (``rzdg/geo/noise.py``) and with the detector's predictions, for the fusions
+   detector noise (``rzdg/sim/noise.py``) and with the detector's predictions, for the fusions
    LF / WA (the paper) / robust (ours) x the paper's and the exact transform: one table.
 4. The default combination writes ``OUT/results.json``, ``OUT/objects.geojson`` (objects and
    roadwork-zone polygons) and ``OUT/map.png``.
@@ -23,7 +23,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rzdg.geo.pipeline import DEFAULT_FUSION, DEFAULT_TRANSFORM, run_geoloc  # noqa: E402
+from rzdg.geo.config import load_geoloc_config  # noqa: E402
+from rzdg.geo.pipeline import run_geoloc  # noqa: E402
 from rzdg.sim import generate_dataset  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 
@@ -31,7 +32,8 @@ REPO = Path(__file__).resolve().parents[1]
 DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu.py')
 DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
 DEMO_LIDAR = dict(lidar_beams=64, lidar_columns=1024)   # the detector's training LiDAR
-FUSIONS = ('lf', 'wa', DEFAULT_FUSION)
+DEFAULT = load_geoloc_config()     # configs/geoloc/default.py
+FUSIONS = ('lf', 'wa', DEFAULT['fusion']['method'])
 TRANSFORMS = ('paper', 'exact')
 BOXES = (('GT boxes', None), ('noisy detections', 'detector'))
 
@@ -100,7 +102,7 @@ def run_detector(root: Path, out: Path, args) -> Path:
     for name in ('test_dataloader',):
         cfg[name].dataset.ann_file = 'rzdg_infos_train.pkl'   # every demo scene is in train
     for metric in cfg.test_evaluator:
-        metric['ann_file'] = str(root / 'rzdg_infos_train.pkl')
+        metric['ann_file'] = 'rzdg_infos_train.pkl'   # under the metric's data_root
     run_test(cfg)
     return pred_dir
 
@@ -116,11 +118,12 @@ def main(argv=None):
                                 label=f'{name} (trained)')
     print('\nGeo-localization on RZDG-Sim demo scenes, precision / recall / F1 at 1 m:')
     print(table(rows))
-    best = run_geoloc(root, split='all', fusion=DEFAULT_FUSION, transform=DEFAULT_TRANSFORM,
+    best = run_geoloc(root, split='all', config=DEFAULT,
                       out=out / 'results.json', geojson=out / 'objects.geojson',
                       plot=out / 'map.png', progress=False)
     atomic_dump_json(out / 'table.json', rows)
-    print(f'\ndefault ({DEFAULT_FUSION} + {DEFAULT_TRANSFORM}, GT boxes): F1 {best["f1"]:.3f}; '
+    print(f'\ndefault ({DEFAULT["fusion"]["method"]} + {DEFAULT["transform"]["method"]}, GT '
+          f'boxes): F1 {best["f1"]:.3f}; '
           f'wrote {out}/results.json, objects.geojson, map.png, table.json')
     return 0
 

@@ -1,62 +1,33 @@
 """The RZDG geo-localization pipeline: per-frame 3D boxes -> tracker -> one fused position per
 tracklet -> WGS84 -> evaluation against surveyed objects.
 
-:func:`run_geoloc` is the whole thing (``tools/geoloc.py``, the evaluation hook and
-``make demo`` call it); :func:`load_scene`, :func:`localize_scene` and :func:`evaluate` are its
-steps (the benchmark times :func:`localize_scene` alone).  Needs numpy / scipy / filterpy /
+:func:`run_geoloc` is the whole thing (``tools/geoloc.py``, ``RZDGGeoMetric`` and
+``make demo`` call it); :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, noise by
+:mod:`rzdg.sim.noise`), :func:`localize_scene` and :func:`evaluate` are its steps (the
+benchmark times :func:`localize_scene` alone).  Needs numpy / scipy / filterpy /
 pyproj / shapely only.
 """
 from __future__ import annotations
 
 import logging
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import (IGNORE_CLASS, GeoObject, RZDGFormatError, RZDGRoot,
-                                   read_label)
+from rzdg.datasets.readers import RZDGRoot
+from rzdg.datasets.scenes import SceneData, read_scene, scene_key_frames
+from rzdg.geo.config import fusion_params, load_geoloc_config
 from rzdg.geo.exact import SceneFrame
-from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, FusionParams, SceneObservations,
-                             fuse_tracklet, observation_enu)
+from rzdg.geo.fusion import FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet, observation_enu
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
-from rzdg.geo.noise import NoiseConfig, noisy_detections, noisy_pose
-from rzdg.geo.poses import DEFAULT_HEADING_Q, smooth_poses
-from rzdg.structures.frames import Calibration, Pose
-from rzdg.tracking.config import FRAMES, load_tracker_config
+from rzdg.geo.poses import smooth_poses
+from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
+from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
 
 logger = logging.getLogger(__name__)
-
-SPLITS = ('train', 'val', 'test', 'all')
-# the best combination measured by tools/benchmark_geo.py (README "Geo-localization")
-DEFAULT_FUSION = 'robust'
-DEFAULT_TRANSFORM = 'exact'
-
-
-# ---------------------------------------------------------------- data
-@dataclass
-class FrameData:
-    """One key frame: its boxes (KITTI camera order ``x y z h w l ry``, bottom centres)."""
-
-    frame_id: str
-    timestamp_s: float
-    calib: Calibration
-    pose: Pose
-    boxes_cam: np.ndarray
-    classes: np.ndarray
-    scores: np.ndarray
-
-
-@dataclass
-class SceneData:
-    """A scene's key frames in time order and its ground truth (None: not surveyed)."""
-
-    scene: str
-    frames: list[FrameData]
-    gt: list[GeoObject] | None = None
-    notes: list[str] = field(default_factory=list)
 
 
 @dataclass
@@ -88,64 +59,6 @@ class GeoPrediction:
                 'error_m': None if self.error_m is None else round(self.error_m, 4)}
 
 
-def split_frames(root: RZDGRoot, split: str) -> list[str]:
-    """Frame ids of a split (``all``: every ImageSets list there is)."""
-    if split not in SPLITS:
-        raise ValueError(f'unknown split {split!r}; expected one of {SPLITS}')
-    names = ('train', 'val', 'test') if split == 'all' else (split,)
-    ids = []
-    for name in names:
-        path = root.root / 'ImageSets' / f'{name}.txt'
-        if path.is_file():
-            ids += root.split(name)
-        elif split != 'all':
-            raise RZDGFormatError(path, 'missing file')
-    return list(dict.fromkeys(ids))
-
-
-def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None) -> dict[str, list[str]]:
-    """``{scene: key frame ids in time order}``: the split's frames with labels (GT boxes) or a
-    prediction file (``pred_dir``)."""
-    wanted = set()
-    for frame_id in split_frames(root, split):
-        has = (Path(pred_dir) / f'{frame_id}.txt').is_file() if pred_dir else \
-            root.has_labels(frame_id)
-        if has:
-            wanted.add(frame_id)
-    out, placed = {}, set()
-    for scene, seq in root.scenes().items():
-        frames = [f for f in seq.frame_ids if f in wanted]
-        if frames:
-            out[scene] = frames
-            placed.update(frames)
-    if wanted - placed:
-        logger.warning('%d key frames are in no sequences/<scene>.txt and are skipped '
-                       '(e.g. %s)', len(wanted - placed), sorted(wanted - placed)[0])
-    return out
-
-
-def select_ground_truth(root: RZDGRoot, scene: str, frame_ids, all_gt: bool = False):
-    """The scene's surveyed objects seen in at least one of ``frame_ids`` (by ``track_0`` ids),
-    every surveyed object with ``all_gt`` or when no frame has ``track_0``; None if the scene
-    has no ``geo_gt`` file.  Returns (objects, note)."""
-    surveyed = root.geo_gt(scene)
-    if surveyed is None:
-        return None, f'scene {scene}: no geo_gt/{scene}.txt, not evaluated'
-    if all_gt:
-        return surveyed, None
-    seen, any_track = set(), False
-    for frame_id in frame_ids:
-        if not root.path(frame_id, 'track_0').is_file():
-            continue
-        any_track = True
-        n = len(root.labels(frame_id)) if root.has_labels(frame_id) else None
-        seen.update(int(i) for i in root.track_ids(frame_id, n) if i >= 0)
-    if not any_track:
-        return surveyed, (f'scene {scene}: no track_0 files, evaluating against all '
-                          f'{len(surveyed)} surveyed objects')
-    return [g for g in surveyed if g.object_id in seen], None
-
-
 def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None = None,
                 heading_q: float = 0.0) -> dict:
     """``{frame id: Pose}`` of the key frames, with simulated GNSS/INS noise if asked, headings
@@ -162,28 +75,17 @@ def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None
 
 def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
                noise: NoiseConfig | None = None, all_gt: bool = False,
-               heading_q: float = 0.0) -> SceneData:
-    """Read a scene's key frames: calib, pose, boxes (labels, or ``<pred_dir>/<frame>.txt``
-    with scores), with optional simulated noise and heading smoothing, and its ground truth."""
-    seq = root.scenes()[scene]
-    stamp = dict(zip(seq.frame_ids, seq.timestamps_s))
+               heading_q: float = 0.0, detections: dict | None = None) -> SceneData:
+    """A scene as :func:`rzdg.datasets.scenes.read_scene` reads it, with the simulated noise
+    (:mod:`rzdg.sim.noise`) and the heading smoothing applied."""
+    data = read_scene(root, scene, frame_ids, pred_dir, detections, all_gt)
     poses = scene_poses(root, scene, frame_ids, noise, heading_q)
-    frames = []
-    for frame_id in frame_ids:
-        if pred_dir:
-            objs = read_label(Path(pred_dir) / f'{frame_id}.txt', with_score=True)
-        else:
-            objs = root.labels(frame_id)
-        objs = [o for o in objs if o.cls != IGNORE_CLASS]
-        boxes = np.array([o.box_cam for o in objs]).reshape(-1, 7)
-        classes = np.array([o.cls for o in objs], dtype=object)
-        scores = np.array([1.0 if o.score is None else o.score for o in objs])
+    for frame in data.frames:
+        frame.pose = poses[frame.frame_id]
         if noise is not None and noise.affects_boxes:
-            boxes, classes, scores, _ = noisy_detections(boxes, classes, noise, frame_id)
-        frames.append(FrameData(frame_id, float(stamp[frame_id]), root.calib(frame_id),
-                                poses[frame_id], boxes, classes, scores))
-    gt, note = select_ground_truth(root, scene, frame_ids, all_gt)
-    return SceneData(scene, frames, gt, [note] if note else [])
+            frame.boxes_cam, frame.classes, frame.scores, _ = noisy_detections(
+                frame.boxes_cam, frame.classes, noise, frame.frame_id)
+    return data
 
 
 # ---------------------------------------------------------------- localization
@@ -209,19 +111,17 @@ def _scene_boxes(scene: SceneData, geo: SceneFrame, world: bool):
     return frame_idx, cam[:, :3], boxes, ranges
 
 
-def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
-                   fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
-                   frame: str | None = None,
-                   fusion_params: FusionParams = FusionParams()) -> list[GeoPrediction]:
-    """Track a scene's boxes, fuse every tracklet and place it in WGS84."""
+def localize_scene(scene: SceneData, config: dict | None = None) -> list[GeoPrediction]:
+    """Track a scene's boxes, fuse every tracklet and place it in WGS84, as the geo config
+    (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says."""
+    config = load_geoloc_config(config)
+    fusion, transform = config['fusion']['method'], config['transform']['method']
+    frame = config['transform']['tracking_frame']
     if fusion not in FUSIONS:
         raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')
     if transform not in TRANSFORMS:
         raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
-    cfg = load_tracker_config(tracker_cfg)
-    frame = frame or cfg.get('frame', 'sensor')
-    if frame not in FRAMES:
-        raise ValueError(f'unknown tracking frame {frame!r}; expected one of {FRAMES}')
+    params = fusion_params(config)
     if not scene.frames:
         return []
     geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
@@ -229,7 +129,7 @@ def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
     classes = np.concatenate([f.classes for f in scene.frames]) if len(boxes) else \
         np.zeros(0, dtype=object)
     scores = np.concatenate([f.scores for f in scene.frames]) if len(boxes) else np.zeros(0)
-    tracker = RZDGTracker.from_config({**cfg, 'frame': frame})
+    tracker = RZDGTracker.from_config(config['tracker'])
     starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
     for i, fr in enumerate(scene.frames):
         sl = slice(starts[i], starts[i + 1])
@@ -242,10 +142,10 @@ def localize_scene(scene: SceneData, tracker_cfg: dict | None = None,
                             ranges, scores)
 
     def fuse(t):
-        return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, fusion_params)
+        return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, params)
 
     fused = [fuse(t) for t in tracklets]
-    merge = MergeParams.from_dict(cfg.get('merge'))
+    merge = MergeParams.from_dict(config['merge'])
     if merge is not None:
         tracklets, fused = merge_tracklets(tracklets, fused, fuse, merge, len(scene.frames))
     lat, lon, alt = geo.to_wgs84(np.array([p for p, _ in fused]))
@@ -277,54 +177,57 @@ def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
     return summarize(per_scene, threshold_m)
 
 
-def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
-               fusion: str = DEFAULT_FUSION, transform: str = DEFAULT_TRANSFORM,
+def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
+               fusion: str | None = None, transform: str | None = None,
                frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
                all_gt: bool = False, noise=None, matcher: str = 'hungarian',
-               class_agnostic: bool = False, fusion_params: FusionParams = FusionParams(),
-               heading_q: float = DEFAULT_HEADING_Q, out=None, geojson=None,
-               plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
-               progress: bool = True) -> dict:
+               class_agnostic: bool = False, heading_q: float | None = None, out=None,
+               geojson=None, plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
+               progress: bool = True, detections: dict | None = None) -> dict:
     """Geo-localize a split of a dataset and evaluate it.
 
     ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
-    predictions ``<pred_dir>/<frame>.txt``; ``noise`` (spec string, dict or
-    :class:`NoiseConfig`) perturbs them.  ``tracker_cfg``: a config path or dict (default:
-    :data:`rzdg.tracking.config.DEFAULT_TRACKER`), ``frame`` overrides its tracking frame.
-    ``heading_q`` smooths the GNSS/INS headings (:mod:`rzdg.geo.poses`; 0: raw, as the
-    paper).
+    predictions ``<pred_dir>/<frame>.txt``, ``detections`` the same in memory
+    (``{frame id: [LabelObject with score]}``, as RZDGGeoMetric passes them); ``noise`` (spec
+    string, dict or :class:`NoiseConfig`) perturbs them.  ``config``: a geo-localization config
+    (``configs/geoloc/*.py`` path or dict; None: ``default.py``); ``fusion``, ``transform``,
+    ``frame`` (tracking frame), ``tracker_cfg`` (the ``tracker`` section, a dict or a config
+    path) and ``heading_q`` (:mod:`rzdg.geo.poses`; 0: raw, as the paper) override it.
     Writes ``out`` (JSON), ``geojson`` and ``plot`` (PNG) atomically when given and returns
     the results dict (``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
     ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects``, ...).
     """
     from tqdm import tqdm
 
-    if pred_dir is not None:
+    if pred_dir is not None or detections is not None:
         boxes = 'pred'
     if boxes not in ('gt', 'pred'):
         raise ValueError(f"boxes must be 'gt' or 'pred', got {boxes!r}")
-    if boxes == 'pred' and pred_dir is None:
-        raise ValueError("boxes='pred' needs pred_dir")
+    if pred_dir is not None and detections is not None:
+        raise ValueError('give pred_dir or detections, not both')
+    if boxes == 'pred' and pred_dir is None and detections is None:
+        raise ValueError("boxes='pred' needs pred_dir or detections")
     if pred_dir is not None and not Path(pred_dir).is_dir():
         raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
     noise_cfg = NoiseConfig.parse(noise)
-    cfg = load_tracker_config(tracker_cfg)
-    frame = frame or cfg.get('frame', 'sensor')
+    cfg = load_geoloc_config(
+        config, fusion=fusion, transform=transform, frame=frame, heading_q=heading_q,
+        tracker=None if tracker_cfg is None else load_tracker_config(tracker_cfg))
+    heading_q = cfg['headings']['smooth_q']
     data = RZDGRoot(root)
-    scenes = scene_key_frames(data, split, pred_dir)
+    scenes = scene_key_frames(data, split, pred_dir, detections)
     if not scenes:
-        logger.warning('no key frames with %s in split %r of %s', 'predictions' if pred_dir
-                       else 'labels', split, root)
+        logger.warning('no key frames with %s in split %r of %s',
+                       'labels' if boxes == 'gt' else 'predictions', split, root)
     predictions, ground_truth, trajectories, num_frames = {}, {}, {}, 0
     for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
                                  disable=not progress):
         data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
-                                heading_q)
+                                heading_q, detections)
         for note in data_scene.notes:
             logger.info(note)
         num_frames += len(frame_ids)
-        predictions[scene] = localize_scene(data_scene, cfg, fusion, transform, frame,
-                                            fusion_params)
+        predictions[scene] = localize_scene(data_scene, cfg)
         ground_truth[scene] = data_scene.gt
         trajectories[scene] = np.array([[f.pose.lat_deg, f.pose.lon_deg]
                                         for f in data_scene.frames])
@@ -335,12 +238,12 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None,
         num_frames=num_frames, num_predictions=len(all_preds),
         num_gt=sum(len(g) for g in ground_truth.values() if g is not None),
         settings=dict(data=str(root), split=split, boxes=boxes,
-                      pred_dir=None if pred_dir is None else str(pred_dir), fusion=fusion,
-                      transform=transform, frame=frame, tracker=cfg, matcher=matcher,
+                      pred_dir=None if pred_dir is None else str(pred_dir),
+                      fusion=cfg['fusion']['method'], transform=cfg['transform']['method'],
+                      frame=cfg['transform']['tracking_frame'], matcher=matcher,
                       class_agnostic=class_agnostic, all_gt=all_gt,
                       noise=None if noise_cfg is None else noise_cfg.as_dict(),
-                      heading_q=heading_q,
-                      fusion_params=asdict(fusion_params)),
+                      heading_q=heading_q, config=cfg),
         objects=[p.properties() for p in all_preds])
     _write_outputs(results, all_preds, ground_truth, trajectories, out, geojson, plot,
                    zone_link_m, zone_buffer_m, threshold_m)
