@@ -32,8 +32,10 @@ $(STAMP): $(REQS)
 	$(PY) -c "import rzdg; rzdg.check_stack()"
 	touch $(STAMP)
 
+# two pytest-xdist workers, one file each at a time (module fixtures are built once per file)
+TEST_WORKERS ?= 2
 test: setup
-	$(PY) -m pytest -q --durations=15 tests
+	$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile tests
 
 demo: setup
 	$(PY) tools/demo.py --out work_dirs/demo

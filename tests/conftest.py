@@ -13,8 +13,20 @@ def _torch_threads():
     except ImportError:
         yield
         return
+    if os.environ.get('PYTEST_XDIST_WORKER'):
+        # `make test` runs two pytest-xdist workers on the 2 cores: one torch thread each
+        # (two threads per worker oversubscribe the cores and thrash)
+        torch.set_num_threads(1)
     torch.manual_seed(0)
     yield
+
+
+@pytest.fixture(scope='session')
+def overfit_root(tmp_path_factory):
+    """The overfit tests' 16-frame fixture (tests/overfit_lib.py); read-only except the
+    segmenter test's split file."""
+    from overfit_lib import overfit_fixture
+    return overfit_fixture(tmp_path_factory.mktemp('rzdg_overfit'))
 
 
 @pytest.fixture(scope='session')

@@ -30,15 +30,20 @@ def overfit_fixture(root: Path) -> Path:
 
 def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce=None,
                 bn_momentum: float | None = 0.1, lr: float | None = None,
-                train: bool = True) -> dict:
+                train: bool = True, decay_at: float | None = None) -> dict:
     """Train ``config`` (``reduce(cfg)`` applied) on the fixture's train frames, then test on
     the same frames; returns tools/test.py's metrics plus ``train_s``. ``train=False`` tests
-    the checkpoint an earlier run left in ``work_dir`` on ``root``."""
+    the checkpoint an earlier run left in ``work_dir`` on ``root``. The learning rate is constant,
+    or drops 10x at ``decay_at`` (a fraction of ``iterations``)."""
     from tools.test import build_config as test_config, parse_args as test_args, run_test
     from tools.train import build_config, parse_args
 
     def prepare(cfg):
         overfit(cfg, root, iterations, bn_momentum=bn_momentum)
+        if decay_at is not None:
+            step = round(decay_at * iterations)
+            cfg.param_scheduler = [dict(type='MultiStepLR', milestones=[step], gamma=0.1,
+                                        by_epoch=False, begin=0, end=iterations)]
         if reduce is not None:
             reduce(cfg)
         if lr is not None:

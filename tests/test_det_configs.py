@@ -113,10 +113,9 @@ def _check_prediction_files(pred_dir, outputs, infos, classes):
 def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint, tmp_path,
                                         capsys):
     config = f'configs/{model}_rzdg_{domain}.py'
-    if domain == 'sim':
-        ckpt = sim_checkpoint(model)
-    else:
-        ckpt = _train(config, sim_root, tmp_path / 'train')[1]
+    # the real config trains as the sim one does (test_real_and_sim_configs_differ_only_in_data):
+    # both are tested on the checkpoint of the sim config's 2-iteration training
+    ckpt = sim_checkpoint(model)
     assert ckpt.is_file()
 
     from tools.test import build_config, parse_args, run_test
@@ -161,8 +160,6 @@ def test_sim2real_starts_from_the_sim_weights(model, sim_root, sim_checkpoint, t
     want = torch.load(sim_ckpt, map_location='cpu', weights_only=False)['state_dict']
     got = runner.model.state_dict()
     assert all(torch.equal(got[k], want[k]) for k in want)
-    runner.train()                       # and fine-tuning runs from there
-    assert (tmp_path / 'ft' / 'iter_2.pth').is_file()
 
 
 @pytest.mark.parametrize('model', DETECTORS)

@@ -28,7 +28,9 @@ def _toy_runner(tmp_path, hooks, max_iters=50, param_scheduler=None):
             return {"loss": ((self.w - inputs.float()) ** 2).mean()}
 
     # the detectors' scope: a Runner leaves its scope current for registry builds after it
+    # its own experiment name: runners built within one second otherwise share a MessageHub
     return Runner(model=Toy(), work_dir=str(tmp_path), default_scope='mmdet3d',
+                  experiment_name=f'toy_{tmp_path.name}',
                   # one epoch longer than the run: mmengine's loop sleeps 2 s at each epoch end
                   train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 200, batch_size=2,
                                         sampler=dict(type='DefaultSampler', shuffle=False),

@@ -198,7 +198,9 @@ def _small_run_options(name, root, native_test_scale):
 
 # Whole-image inference at the paper's frame size is affordable on CPU for SegFormer on the sim
 # frames (1280x720) only; the other runs evaluate at the fixture's own size.
-RUNS = [(name, name == 'segformer_rzdg_sim') for name in CONFIGS]
+# the sim configs only: each real config differs from its sim one in data root and frame size
+# alone (test_sim_differs_from_real_only_in_root_and_scale), so it trains and tests the same way
+RUNS = [(f'{m}_rzdg_sim', m == 'segformer') for m in MODELS_]
 
 
 PREDICTIONS = []

@@ -101,7 +101,7 @@ def summarize(table: np.ndarray, assigner: dict) -> dict:
 
 def main(argv=None):
     args = parse_args(argv)
-    import rzdg  # noqa: F401  (registers RZDG's modules)
+    import rzdg.openmmlab  # noqa: F401  (registers RZDG's modules)
     from tools.train import build_config, parse_args as train_args
     cfg = build_config(train_args([args.config, '--data-root', str(args.data_root)]))
     result = coverage(cfg, args.data_root, args.split, args.max_frames)

@@ -1,0 +1,16 @@
+"""Segmenter overfit test: a reduced segmenter trained on two frames of the overfit fixture must
+reproduce their masks (image / mask alignment, class order, ignore index end to end). Its own
+file, so that pytest-xdist's per-file distribution runs it beside the PointPillars overfit."""
+import pytest
+
+from overfit_lib import run_overfit, seg_overfit_frames, small_segmenter
+
+
+# SegFormer-B0 at 320x180, 200 iterations, lr 6e-4 dropped 10x at 75 %, seed 0: mIoU 92.6 on the
+# two frames (barrier IoU 90.6); 300 iterations at a constant rate gave 92.4 (barrier 90.2)
+@pytest.mark.parametrize('model,iters,lr', [('segformer', 200, 6e-4)])
+def test_segmenter_reproduces_its_masks(model, iters, lr, overfit_root, tmp_path):
+    seg_overfit_frames(overfit_root)
+    metrics = run_overfit(f'configs/{model}_rzdg_sim_cpu.py', overfit_root, tmp_path, iters,
+                          reduce=small_segmenter((320, 180)), lr=lr, decay_at=0.75)
+    assert metrics['mIoU'] >= 80, metrics
