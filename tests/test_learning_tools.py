@@ -178,3 +178,22 @@ def test_release_record_comes_from_the_results_json(tmp_path):
     assert record['metrics'] == {'AP3D_moderate': {'barrier': 70.0}}
     weights = torch.load(out, weights_only=True)['state_dict']
     assert weights['w'].dtype == torch.float16 and weights['n'].dtype == torch.int64
+
+
+def test_anchor_coverage_counts_boxes_without_a_positive_anchor(sim_root):
+    """tools/anchor_coverage.py: per-class shares from the config's own anchors and assigner;
+    a box the size of the anchor and a few-cm-deep panel of the same length differ as they must."""
+    import numpy as np
+    from tools.anchor_coverage import coverage, summarize
+    from tools.train import build_config, parse_args
+    table = np.array([[2.14, 0.0, 0.9], [3.45, np.pi / 2, 0.13], [3.45, -np.pi / 2, 0.1]])
+    row = summarize(table, dict(min_pos_iou=0.2, pos_iou_thr=0.35))
+    assert row['all']['n'] == 3 and row['all']['below_min_pos_iou'] == pytest.approx(2 / 3)
+    assert row['by_length']['2.6-9 m']['below_min_pos_iou'] == 1.0
+    assert row['by_yaw']['75-90 deg']['n'] == 2
+    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root',
+                                   str(sim_root)]))
+    result = coverage(cfg, sim_root, 'train', 10)
+    assert set(result) <= {'road_beacon', 'barrier'} and result
+    for row in result.values():
+        assert row['all']['n'] > 0 and 0 <= row['all']['median_best_iou'] <= 1

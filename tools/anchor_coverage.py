@@ -55,7 +55,7 @@ def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
     from rzdg.datasets.readers import CLASSES
     from rzdg.utils.safe_pickle import load_pickle
     generator, featmap, assigners, ranges = build_parts(cfg)
-    anchors = generator.grid_anchors([featmap])[0]   # (..., ranges * sizes, rotations, 7)
+    anchors = generator.grid_anchors([featmap], device='cpu')[0]   # (..., ranges * sizes, rots, 7)
     per_range = anchors.shape[-3] // len(ranges)      # one anchor range per class
     infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
     out = {}
