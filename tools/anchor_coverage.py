@@ -84,7 +84,8 @@ def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
 
 def summarize(table: np.ndarray, assigner: dict) -> dict:
     length, yaw, best = table.T
-    yaw_deg = np.degrees(np.abs((yaw + np.pi / 2) % np.pi - np.pi / 2))   # 0..90 from x
+    from mmdet3d.structures import limit_period
+    yaw_deg = np.degrees(np.abs(limit_period(yaw, 0.5, np.pi)))   # 0..90 deg from the x axis
     thr = {'min_pos_iou': assigner['min_pos_iou'], 'pos_iou_thr': assigner['pos_iou_thr']}
 
     def shares(mask):

@@ -115,8 +115,7 @@ def train_and_test(model: str, data: Path, args) -> dict:
                               'data': str(data), 'commit': train_commit})
     # the released weights (float16, no optimizer state) are what gets evaluated and reported
     trained = lb.last_checkpoint(work / 'train')
-    ckpt = publish_weights(trained,
-                           work / f'{model}_weights_fp16.pth', half=True)
+    ckpt = publish_weights(trained, work / f'{model}_weights_fp16.pth', half=True)
     _run([sys.executable, 'tools/test.py', config, ckpt, '--work-dir', work / 'test',
           '--data-root', data], log)
     metrics = json.loads((work / 'test' / 'metrics.json').read_text())

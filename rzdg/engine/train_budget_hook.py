@@ -39,12 +39,17 @@ class TrainBudgetHook(Hook):
         self.minutes = float(minutes)
         self.fit_schedule = fit_schedule
         self.calibrate_iters = int(calibrate_iters)
-        self._val_s = 0.0
+        self._reset(start=None)
+
+    def _reset(self, start) -> None:
+        self._start = start
+        self._timed_from = None     # (time, iteration) when timing began, after the warm-up
+        self._val_start = None      # start of the running validation
+        self._val_s = 0.0           # the last validation's duration
+        self._val_total_s = 0.0     # validation time since timing began
 
     def before_train(self, runner) -> None:
-        self._start = time.monotonic()
-        self._timed_from = None     # (time, iteration) when timing began, after the warm-up
-        self._val_total_s = 0.0     # validation time since then
+        self._reset(start=time.monotonic())
 
     def before_train_iter(self, runner, batch_idx, data_batch=None) -> None:
         now = time.monotonic()
@@ -68,8 +73,8 @@ class TrainBudgetHook(Hook):
 
     def after_val_epoch(self, runner, metrics=None) -> None:
         # validations inside training count against the budget: refit with their measured cost
-        start, self._val_start = getattr(self, '_val_start', None), None
-        if start is None or getattr(self, '_timed_from', None) is None:
+        start, self._val_start = self._val_start, None
+        if start is None or self._timed_from is None:   # a validation outside training
             return
         now = time.monotonic()
         self._val_s = now - start
