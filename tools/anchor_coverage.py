@@ -38,7 +38,8 @@ def build_parts(cfg):
     head = model.get('bbox_head') or model.pts_bbox_head
     train_cfg = model.get('train_cfg') or {}
     assigners = train_cfg.get('assigner') or train_cfg.get('pts', {}).get('assigner')
-    assigners = assigners if isinstance(assigners, list) else [assigners]
+    if not isinstance(assigners, list):     # one assigner for every class
+        assigners = [assigners] * len(head.anchor_generator.ranges)
     voxel = model.data_preprocessor.voxel_layer
     pc_range, size = voxel.point_cloud_range, voxel.voxel_size
     nx = round((pc_range[3] - pc_range[0]) / size[0])
