@@ -44,6 +44,7 @@ val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
 test_dataloader = val_dataloader
 
 # 1,600 iterations (~45 min at ~1.6 s; paper 80 epochs of batch 48), the same one-cycle AdamW
+# (beta1 0.95 -> 0.85 -> 0.95: see _base_/schedules/pointpillars_rzdg.py)
 max_iters = 1600
 lr = 1e-3
 param_scheduler = [
@@ -51,9 +52,9 @@ param_scheduler = [
          end=max_iters * 0.4, by_epoch=False),
     dict(type='CosineAnnealingLR', T_max=max_iters * 0.6, eta_min=lr * 1e-4,
          begin=max_iters * 0.4, end=max_iters, by_epoch=False),
-    dict(type='CosineAnnealingMomentum', T_max=max_iters * 0.4, eta_min=0.85 / 0.95, begin=0,
+    dict(type='CosineAnnealingMomentum', T_max=max_iters * 0.4, eta_min=0.85, begin=0,
          end=max_iters * 0.4, by_epoch=False),
-    dict(type='CosineAnnealingMomentum', T_max=max_iters * 0.6, eta_min=1,
+    dict(type='CosineAnnealingMomentum', T_max=max_iters * 0.6, eta_min=0.95,
          begin=max_iters * 0.4, end=max_iters, by_epoch=False),
 ]
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters,

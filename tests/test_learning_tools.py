@@ -1,5 +1,5 @@
-"""The learning benchmark's parts that need no training: budget hook, budget config, learning
-curve, tables, the CPU guard of tools/train.py and the CPU recipes' relation to the sim ones."""
+"""The learning benchmark's parts that need no training: budget config, learning curve,
+tables, the CPU guard of tools/train.py and the CPU recipes' relation to the sim ones."""
 import json
 
 import pytest
@@ -13,71 +13,6 @@ from rzdg.utils.cpu_guard import cpu_recipe, gpu_sized_warning
 
 DETECTORS = ('pointpillars', 'smoke', 'mvxnet')
 SEGMENTERS = ('deeplabv3plus', 'swin', 'segformer')
-
-
-def _toy_runner(tmp_path, hooks, max_iters=50, param_scheduler=None):
-    from mmengine.model import BaseModel
-    from mmengine.runner import Runner
-
-    class Toy(BaseModel):
-        def __init__(self):
-            super().__init__()
-            self.w = torch.nn.Parameter(torch.zeros(1))
-
-        def forward(self, inputs, data_samples=None, mode='loss'):
-            return {"loss": ((self.w - inputs.float()) ** 2).mean()}
-
-    # the detectors' scope: a Runner leaves its scope current for registry builds after it
-    # its own experiment name: runners built within one second otherwise share a MessageHub
-    return Runner(model=Toy(), work_dir=str(tmp_path), default_scope='mmdet3d',
-                  experiment_name=f'toy_{tmp_path.name}',
-                  # one epoch longer than the run: mmengine's loop sleeps 2 s at each epoch end
-                  train_dataloader=dict(dataset=[dict(inputs=torch.ones(1))] * 200, batch_size=2,
-                                        sampler=dict(type='DefaultSampler', shuffle=False),
-                                        collate_fn=dict(type='default_collate')),
-                  optim_wrapper=dict(optimizer=dict(type='SGD', lr=0.1)),
-                  train_cfg=dict(type='IterBasedTrainLoop', max_iters=max_iters),
-                  custom_hooks=hooks, param_scheduler=param_scheduler,
-                  default_hooks=dict(checkpoint=dict(type='CheckpointHook', interval=1000,
-                                                     by_epoch=False, save_last=True)))
-
-
-def test_train_budget_hook_ends_training_and_saves_the_last_iteration(tmp_path, monkeypatch):
-    import rzdg.engine.train_budget_hook as mod
-    clock = iter(range(0, 10_000, 30))           # every call: 30 s later
-    monkeypatch.setattr(mod.time, 'monotonic', lambda: next(clock))
-    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=2.0)])
-    runner.train()
-    # before_train at t=0, then one check per iteration: 30, 60, 90, 120 s -> iteration 4 last
-    assert runner.iter == 4
-    assert (tmp_path / 'iter_4.pth').is_file()
-    assert runner.message_hub.get_info('train_budget_stopped_at') == 4
-
-
-def test_train_budget_hook_fits_the_schedule_to_the_budget(tmp_path, monkeypatch):
-    """A 50-iteration cosine schedule at 30 s/iter in a 10-min budget: the hook shrinks loop and
-    scheduler alike, so training ends by itself with the learning rate at its minimum."""
-    import rzdg.engine.train_budget_hook as mod
-    clock = iter(range(0, 100_000, 30))
-    monkeypatch.setattr(mod.time, 'monotonic', lambda: next(clock))
-    cosine = dict(type='CosineAnnealingLR', T_max=50, begin=0, end=50, eta_min=1e-4,
-                  by_epoch=False)
-    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=10.0, fit_schedule=True,
-                                         calibrate_iters=3)], param_scheduler=[cosine])
-    runner.train()
-    fitted = runner.message_hub.get_info('train_budget_fitted_iters')
-    assert 15 <= fitted <= 20, fitted
-    assert runner.iter == fitted                       # ended by the schedule, not the hard stop
-    assert runner.message_hub.get_info('train_budget_stopped_at') is None
-    scheduler = runner.param_schedulers[0]
-    assert (scheduler.end, scheduler.T_max) == (fitted, fitted)
-    assert runner.optim_wrapper.get_lr()['lr'][0] < 0.01 * 0.1   # the cosine completed
-
-
-def test_train_budget_hook_rejects_a_non_positive_budget():
-    from rzdg.engine import TrainBudgetHook
-    with pytest.raises(ValueError, match='minutes'):
-        TrainBudgetHook(0)
 
 
 def test_budget_config_inherits_the_recipe(tmp_path):

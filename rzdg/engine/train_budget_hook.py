@@ -3,8 +3,10 @@
 A recipe's iteration count is sized on one machine; on a slower one a hard stop would cut a
 one-cycle schedule at its peak learning rate. With ``fit_schedule=True`` the hook measures the
 first iterations (and each validation run during training) and, when the schedule would not fit,
-shrinks it: the loop's ``max_iters`` and every parameter scheduler's ``begin`` / ``end`` /
-``T_max`` scale by the same factor, so the schedule still completes. It never lengthens one.
+shrinks it: the part of the schedule still ahead is mapped onto the iterations that fit, so every
+scheduler phase keeps its share of what is left and each cosine phase still ends at its
+``eta_min``. It never lengthens one. Elapsed time and the fitted length live in the message hub,
+which checkpoints carry, so a resumed run keeps its budget and refits.
 """
 from __future__ import annotations
 
@@ -20,15 +22,39 @@ def _schedulers(runner) -> list:
     return list(found)
 
 
+def shrink_schedulers(schedulers, done: int, planned: int, new_max: int) -> None:
+    """Map the schedule still ahead (iterations ``done``..``planned``) onto ``done``..``new_max``.
+
+    Boundaries already passed stay; later ones move proportionally, so phases stay contiguous.
+    A cosine phase's ``T_max`` becomes its last step, ``end - 1 - begin``: mmengine's chainable
+    cosine reaches ``eta_min`` exactly at ``last_step == T_max`` from whatever value it holds, so
+    a phase that is running when it is shrunk still ends annealed (a recipe's ``end - begin``
+    stops one step short, which a late refit of a few steps would magnify)."""
+    ratio = (new_max - done) / (planned - done)
+
+    def moved(boundary: int) -> int:
+        return boundary if boundary <= done else done + round((boundary - done) * ratio)
+
+    for scheduler in schedulers:
+        if scheduler.end <= done or scheduler.end > planned:   # finished, or open-ended
+            continue
+        scheduler.begin = moved(scheduler.begin)
+        scheduler.end = max(done + 1, moved(scheduler.end))
+        if hasattr(scheduler, 'T_max'):
+            scheduler.T_max = max(1, scheduler.end - 1 - scheduler.begin)
+
+
 @HOOKS.register_module()
 class TrainBudgetHook(Hook):
     """Stops the train loop once ``minutes`` of training (validations included) have passed;
     the loop then ends as after its last iteration, so the CheckpointHook's ``save_last`` and the
     final validation still run. ``fit_schedule`` shrinks the schedule to the budget after
-    ``calibrate_iters`` timed iterations (the first one, warm-up, is not timed) and again after
-    each validation."""
+    ``calibrate_iters`` timed iterations (the first one of a run, warm-up, is not timed) and
+    again after each validation; a resumed run times itself anew and refits."""
 
     priority = 'VERY_LOW'
+    ELAPSED_KEY = 'train_budget_elapsed_s'
+    FITTED_KEY = 'train_budget_fitted_iters'
 
     def __init__(self, minutes: float, fit_schedule: bool = False, calibrate_iters: int = 20):
         if not minutes > 0:
@@ -39,21 +65,35 @@ class TrainBudgetHook(Hook):
         self.minutes = float(minutes)
         self.fit_schedule = fit_schedule
         self.calibrate_iters = int(calibrate_iters)
-        self._reset(start=None)
+        self._reset(start=None, first_iter=0, prior_s=0.0)
 
-    def _reset(self, start) -> None:
+    def _reset(self, start, first_iter: int, prior_s: float) -> None:
         self._start = start
-        self._timed_from = None     # (time, iteration) when timing began, after the warm-up
-        self._val_start = None      # start of the running validation
-        self._val_s = 0.0           # the last validation's duration
-        self._val_total_s = 0.0     # validation time since timing began
+        self._first_iter = first_iter   # the iteration this run (fresh or resumed) starts at
+        self._prior_s = prior_s         # budget used before a resume
+        self._timed_from = None         # (time, iteration) when timing began, after the warm-up
+        self._val_start = None          # start of the running validation
+        self._val_s = 0.0               # the last validation's duration
+        self._val_total_s = 0.0         # validation time since timing began
 
     def before_train(self, runner) -> None:
-        self._reset(start=time.monotonic())
+        loop, hub = runner.train_loop, runner.message_hub
+        resumed = loop.iter > 0
+        prior = float(hub.get_info(self.ELAPSED_KEY) or 0.0) if resumed else 0.0
+        fitted = hub.get_info(self.FITTED_KEY) if resumed else None
+        if fitted is not None and loop.iter < fitted < loop.max_iters:
+            loop._max_iters = int(fitted)   # the schedulers were restored already fitted
+            runner.logger.info(f'TrainBudgetHook: resumed at iteration {loop.iter} with '
+                               f'{prior / 60:.1f} min used; fitted schedule of {fitted}')
+        self._reset(start=time.monotonic(), first_iter=loop.iter, prior_s=prior)
+
+    def _elapsed_s(self, now: float) -> float:
+        return self._prior_s + now - self._start
 
     def before_train_iter(self, runner, batch_idx, data_batch=None) -> None:
         now = time.monotonic()
-        elapsed_min = (now - self._start) / 60.0
+        elapsed_min = self._elapsed_s(now) / 60.0
+        runner.message_hub.update_info(self.ELAPSED_KEY, self._elapsed_s(now))
         loop = runner.train_loop
         if elapsed_min >= self.minutes and loop.iter + 1 < loop.max_iters:
             runner.logger.info(f'TrainBudgetHook: {elapsed_min:.1f} of {self.minutes:g} min '
@@ -62,10 +102,10 @@ class TrainBudgetHook(Hook):
             # validation see it as such
             loop._max_iters = loop.iter + 1
             runner.message_hub.update_info('train_budget_stopped_at', loop.iter + 1)
-        if loop.iter == 1:          # iteration 0 (warm-up) is not timed
-            self._timed_from = (now, 1)
+        if loop.iter == self._first_iter + 1:     # the run's first iteration (warm-up) untimed
+            self._timed_from = (now, loop.iter)
         elif (self.fit_schedule and self._timed_from is not None
-              and loop.iter == 1 + self.calibrate_iters):
+              and loop.iter == self._first_iter + 1 + self.calibrate_iters):
             self._fit(runner, now)
 
     def before_val_epoch(self, runner) -> None:
@@ -79,7 +119,8 @@ class TrainBudgetHook(Hook):
         now = time.monotonic()
         self._val_s = now - start
         self._val_total_s += self._val_s
-        if self.fit_schedule and runner.train_loop.iter > self.calibrate_iters:
+        if (self.fit_schedule
+                and runner.train_loop.iter > self._first_iter + self.calibrate_iters):
             self._fit(runner, now)
 
     def _fit(self, runner, now: float) -> None:
@@ -90,26 +131,19 @@ class TrainBudgetHook(Hook):
         new_max = self.fitting_iters(runner, done, planned, s_per_iter, now)
         if new_max >= planned:
             return
-        scale = new_max / planned
-        for scheduler in _schedulers(runner):
-            if scheduler.end <= done:         # finished: leave it as it ran
-                continue
-            if scheduler.begin > done:
-                scheduler.begin = round(scheduler.begin * scale)
-            scheduler.end = max(done + 1, round(scheduler.end * scale))
-            if hasattr(scheduler, 'T_max'):   # cosine: a duration, it shrinks with the phase
-                scheduler.T_max = max(1, round(scheduler.T_max * scale))
+        shrink_schedulers(_schedulers(runner), done, planned, new_max)
         loop._max_iters = new_max
-        runner.message_hub.update_info('train_budget_fitted_iters', new_max)
+        runner.message_hub.update_info(self.FITTED_KEY, new_max)
         runner.logger.info(
             f'TrainBudgetHook: {s_per_iter:.2f} s/iter, '
             f'{self._val_s:.0f} s per validation: the {planned}-iteration schedule does not fit '
-            f'{self.minutes:g} min; shrunk to {new_max} iterations (x{scale:.3f})')
+            f'{self.minutes:g} min; shrunk to {new_max} iterations '
+            f'(x{new_max / planned:.3f})')
 
     def fitting_iters(self, runner, done: int, planned: int, s_per_iter: float,
                       now: float) -> int:
         """The largest iteration count <= ``planned`` whose projected wall time fits."""
-        left_s = self.minutes * 60.0 - (now - self._start)
+        left_s = self.minutes * 60.0 - self._elapsed_s(now)
         interval = getattr(runner.train_loop, 'val_interval', 0) or 0
         n = planned
         for _ in range(20):      # vals depend on n: iterate to the fixed point (monotone)
