@@ -2,6 +2,7 @@
 curve, tables, the CPU guard of tools/train.py and the CPU recipes' relation to the sim ones."""
 import json
 
+import numpy as np
 import pytest
 import torch
 from mmengine.config import Config
@@ -180,20 +181,92 @@ def test_release_record_comes_from_the_results_json(tmp_path):
     assert weights['w'].dtype == torch.float16 and weights['n'].dtype == torch.int64
 
 
-def test_anchor_coverage_counts_boxes_without_a_positive_anchor(sim_root):
-    """tools/anchor_coverage.py: per-class shares from the config's own anchors and assigner;
-    a box the size of the anchor and a few-cm-deep panel of the same length differ as they must."""
-    import numpy as np
-    from tools.anchor_coverage import coverage, summarize
-    from tools.train import build_config, parse_args
+def test_anchor_coverage_summarizes_shares_per_length_and_yaw():
+    """tools/anchor_coverage.py's table: a box the size of the anchor and a few-cm-deep panel of
+    the same length differ as they must."""
+    from tools.anchor_coverage import summarize
     table = np.array([[2.14, 0.0, 0.9], [3.45, np.pi / 2, 0.13], [3.45, -np.pi / 2, 0.1]])
     row = summarize(table, dict(min_pos_iou=0.2, pos_iou_thr=0.35))
     assert row['all']['n'] == 3 and row['all']['below_min_pos_iou'] == pytest.approx(2 / 3)
     assert row['by_length']['2.6-9 m']['below_min_pos_iou'] == 1.0
     assert row['by_yaw']['75-90 deg']['n'] == 2
-    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root',
-                                   str(sim_root)]))
-    result = coverage(cfg, sim_root, 'train', 10)
-    assert set(result) <= {'road_beacon', 'barrier'} and result
-    for row in result.values():
-        assert row['all']['n'] > 0 and 0 <= row['all']['median_best_iou'] <= 1
+
+
+def _nearest_bev_xyxy(boxes):
+    """LiDAR boxes x y z l w h yaw -> axis-aligned BEV x1 y1 x2 y2, l and w swapped where the yaw
+    is nearer to +-90 deg than to 0 / 180 deg (what BboxOverlapsNearest3D scores)."""
+    yaw = np.abs((boxes[:, 6] + np.pi / 2) % np.pi - np.pi / 2)
+    dims = np.where((yaw > np.pi / 4)[:, None], boxes[:, [4, 3]], boxes[:, [3, 4]])
+    return np.concatenate([boxes[:, :2] - dims / 2, boxes[:, :2] + dims / 2], axis=1)
+
+
+def _best_nearest_bev_iou(boxes, anchors):
+    a, b = _nearest_bev_xyxy(boxes)[:, None], _nearest_bev_xyxy(anchors)[None]
+    inter = (np.clip(np.minimum(a[..., 2], b[..., 2]) - np.maximum(a[..., 0], b[..., 0]), 0, None)
+             * np.clip(np.minimum(a[..., 3], b[..., 3]) - np.maximum(a[..., 1], b[..., 1]), 0,
+                       None))
+    area_a = (a[..., 2] - a[..., 0]) * (a[..., 3] - a[..., 1])
+    area_b = (b[..., 2] - b[..., 0]) * (b[..., 3] - b[..., 1])
+    return (inter / (area_a + area_b - inter)).max(axis=1)
+
+
+def _info_with_lidar_and_camera_boxes(boxes_lidar, label):
+    """An info frame as rzdg.datasets.infos writes it: the LiDAR box and its camera box (KITTI
+    axes: camera x = -LiDAR y, y = -z, z = x), so a tool reading the wrong one cannot pass."""
+    from rzdg.structures.frames import Calibration, lidar_boxes_to_cam
+    axes = np.eye(4)
+    axes[:3, :3] = [[0, -1, 0], [0, 0, -1], [1, 0, 0]]
+    calib = Calibration(P0=np.eye(3, 4), R0_rect=np.eye(4), Tr_velo_to_cam=axes,
+                        Tr_imu_to_velo=np.eye(4))
+    cam = lidar_boxes_to_cam(boxes_lidar, calib)        # x y z h w l ry
+    return {'instances': [
+        {'bbox_3d_lidar': [float(v) for v in box], 'bbox_label_3d': label,
+         'bbox_3d': [*map(float, c[:3]), float(c[5]), float(c[3]), float(c[4]), float(c[6])]}
+        for box, c in zip(boxes_lidar, cam)]}
+
+
+@pytest.mark.parametrize('rotations', [[0.0, 1.57], [0.0]])
+def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
+    """tools/anchor_coverage.py's best-anchor IoU equals an independent nearest-BEV IoU: 1 for
+    the anchor itself; for a box with l and w swapped, 1 when the config has 90-deg anchors and
+    w^2 / (2 l w - w^2) when it has only 0-deg ones; boxes outside the LiDAR x/y range are out."""
+    from tools.anchor_coverage import best_anchor_ious, build_parts
+    from tools.train import build_config, parse_args
+    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py']))
+    cfg.model.bbox_head.anchor_generator.rotations = rotations
+    generator, featmap, _, ranges = build_parts(cfg)
+    anchors = generator.grid_anchors([featmap], device='cpu')[0].numpy()
+    barrier_anchors = anchors[..., 1:2, :, :].reshape(-1, 7)        # one size per class
+    anchor = anchors[0, 50, 40, 1, 0].astype(np.float64)     # a barrier anchor at 0 deg
+    assert anchor[1] > 0 and anchor[6] == 0
+    length, width = anchor[3], anchor[4]
+    swapped = anchor.copy()
+    swapped[3:5] = width, length
+    fence = np.r_[anchor[0] + 0.1, -7.05, anchor[2], 3.45, 0.65, 2.0, 0.3]
+    behind = np.r_[-4.0, 2.0, anchor[2], 1.6, 0.3, 1.0, 0.0]        # LiDAR x < 0: no anchor
+    boxes = np.stack([anchor, swapped, fence, behind])
+    table = best_anchor_ious(cfg, [_info_with_lidar_and_camera_boxes(boxes, 1)])['barrier']
+    inside = boxes[:3]
+    assert table[:, 0].tolist() == pytest.approx(inside[:, 3].tolist())   # lengths, x in range
+    expected = _best_nearest_bev_iou(inside, barrier_anchors)
+    assert table[:, 2] == pytest.approx(expected, abs=1e-4)
+    assert table[0, 2] == pytest.approx(1.0, abs=1e-4)
+    swapped_iou = 1.0 if len(rotations) == 2 else width ** 2 / (2 * length * width - width ** 2)
+    assert table[1, 2] == pytest.approx(swapped_iou, abs=1e-4)
+    assert 0.05 < table[2, 2] < 0.9
+
+
+def test_anchor_coverage_json_records_seed_commit_and_machine(tmp_path):
+    from tools.anchor_coverage import main
+    from rzdg.utils.io import atomic_dump_pickle
+    box = np.array([[10.0, 1.0, -1.95, 1.6, 0.3, 1.0, 0.0]])
+    atomic_dump_pickle(tmp_path / 'rzdg_infos_train.pkl',
+                       {'data_list': [_info_with_lidar_and_camera_boxes(box, 1)]})
+    (tmp_path / 'sim_config.json').write_text(json.dumps({'seed': 7, 'scenes': 1}))
+    out = tmp_path / 'coverage.json'
+    main(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root', str(tmp_path), '--json',
+          str(out)])
+    record = json.loads(out.read_text())
+    assert record['seed'] == 7 and record['split'] == 'train'
+    assert record['commit'] and 'cores' in record['machine']
+    assert record['classes']['barrier']['all']['n'] == 1

@@ -6,7 +6,9 @@
 Per class: the share of GT boxes (inside the anchor range) whose best anchor IoU, by the config's
 own assigner IoU calculator, is below the assigner's ``min_pos_iou`` (such a box gets no positive
 anchor unless it is some anchor's best match) and below ``pos_iou_thr``, split by box length and
-by yaw. Used to size anchors and assigner thresholds; run it on a tuning seed.
+by yaw. The GT boxes are the infos' LiDAR boxes (``bbox_3d_lidar``: x y z_bottom l w h yaw, the
+frame and layout of the anchors). Used to size anchors and assigner thresholds; run it on a
+tuning seed. The JSON records the commit, the machine and the data's seed.
 """
 from __future__ import annotations
 
@@ -51,36 +53,50 @@ def build_parts(cfg):
 
 
 def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
+    """Per class, :func:`summarize` of the split's first ``max_frames`` frames."""
+    from rzdg.datasets.readers import CLASSES
+    from rzdg.utils.safe_pickle import load_pickle
+    infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
+    assigners = build_parts(cfg)[2]
+    return {name: summarize(table, assigners[CLASSES.index(name)])
+            for name, table in best_anchor_ious(cfg, infos).items()}
+
+
+def best_anchor_ious(cfg, infos) -> dict[str, np.ndarray]:
+    """``{class: (n, 3) rows of length_m, yaw_rad, best anchor IoU}`` of the GT boxes inside the
+    class's anchor range (LiDAR x, y), by the class's assigner IoU calculator."""
     import torch
     from mmdet3d.registry import TASK_UTILS
     from rzdg.datasets.readers import CLASSES
-    from rzdg.utils.safe_pickle import load_pickle
     generator, featmap, assigners, ranges = build_parts(cfg)
     anchors = generator.grid_anchors([featmap], device='cpu')[0]   # (..., ranges * sizes, rots, 7)
     per_range = anchors.shape[-3] // len(ranges)      # one anchor range per class
-    infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
     out = {}
     for c, name in enumerate(CLASSES):
         cls_anchors = anchors[..., c * per_range:(c + 1) * per_range, :, :].reshape(-1, 7)
         calc = TASK_UTILS.build(assigners[c]['iou_calculator'])
         rows = []
         for info in infos:
-            boxes = [i['bbox_3d'] for i in info['instances'] if i['bbox_label_3d'] == c]
+            boxes = lidar_gt_boxes(info, c)
             if not boxes:
                 continue
             boxes = torch.tensor(boxes, dtype=torch.float32)
-            lo, hi = ranges[c][:2], ranges[c][3:5]
+            lo, hi = ranges[c][:2], ranges[c][3:5]     # LiDAR x, y
             inside = ((boxes[:, 0] >= lo[0]) & (boxes[:, 0] < hi[0]) &
                       (boxes[:, 1] >= lo[1]) & (boxes[:, 1] < hi[1]))
             boxes = boxes[inside]
             if len(boxes):
                 best = calc(boxes, cls_anchors).max(dim=1).values
                 rows.append(np.c_[boxes[:, 3].numpy(), boxes[:, 6].numpy(), best.numpy()])
-        if not rows:
-            continue
-        table = np.concatenate(rows)
-        out[name] = summarize(table, assigners[c])
+        if rows:
+            out[name] = np.concatenate(rows)
     return out
+
+
+def lidar_gt_boxes(info: dict, label: int) -> list:
+    """The frame's GT boxes of class ``label`` in LiDAR (mmdet3d order x y z_bottom l w h yaw);
+    ``bbox_3d`` is the camera box (x y z l h w ry) and would score l x h footprints."""
+    return [i['bbox_3d_lidar'] for i in info['instances'] if i['bbox_label_3d'] == label]
 
 
 def summarize(table: np.ndarray, assigner: dict) -> dict:
@@ -114,7 +130,11 @@ def main(argv=None):
                 print(f'  {key:>12}: {value}')
     if args.json:
         from rzdg.utils.io import atomic_write_text
-        atomic_write_text(args.json, json.dumps(result, indent=1))
+        from rzdg.utils.provenance import data_seed, git_commit, machine_description
+        record = dict(config=args.config, data_root=str(args.data_root), split=args.split,
+                      max_frames=args.max_frames, seed=data_seed(args.data_root),
+                      commit=git_commit(REPO), machine=machine_description(), classes=result)
+        atomic_write_text(args.json, json.dumps(record, indent=1))
     return result
 
 

@@ -1,6 +1,7 @@
 """Where a measurement ran: the machine and the commit, recorded next to benchmark numbers."""
 from __future__ import annotations
 
+import json
 import os
 import platform
 import subprocess
@@ -30,3 +31,9 @@ def git_commit(repo: Path) -> str:
         return out + ('-dirty' if dirty else '')
     except (OSError, subprocess.CalledProcessError):
         return 'unknown'
+
+
+def data_seed(data_root) -> int | None:
+    """The simulator seed of a dataset root (its ``sim_config.json``), None for other data."""
+    path = Path(data_root) / 'sim_config.json'
+    return json.loads(path.read_text()).get('seed') if path.is_file() else None
