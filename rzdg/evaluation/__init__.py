@@ -1,13 +1,25 @@
-"""KITTI-style detection evaluation on CPU (AP3D, APBEV, AP2D, AOS) for RZDG and KITTI classes.
+"""KITTI-style detection evaluation on CPU (AP3D, APBEV, AP2D, AOS) for RZDG and KITTI classes,
+and the detection-error analysis (:mod:`rzdg.evaluation.detection_errors`, pure numpy).
 
-Importing this package registers ``RZDGKittiMetric`` in ``mmdet3d.registry.METRICS``.
+The names below load on first use (PEP 562), so the pure-numpy modules of this package import
+without mmdet3d; ``rzdg.openmmlab`` imports ``rzdg_metric``, which registers ``RZDGKittiMetric``
+in ``mmdet3d.registry.METRICS``.
 """
-from rzdg.evaluation.kitti_cpu import (KITTI_PROTOCOL, RZDG_PROTOCOL, EvalClassSpec,
-                                       KittiProtocol, do_eval_cpu, eval_class_cpu,
-                                       get_protocol, kitti_eval_cpu)
-from rzdg.evaluation.rotated_iou import bev_overlap_cpu, box3d_overlap_cpu
-from rzdg.evaluation.rzdg_metric import RZDGKittiMetric, instances_to_kitti_annos
+from importlib import import_module
 
-__all__ = ['RZDGKittiMetric', 'kitti_eval_cpu', 'do_eval_cpu', 'eval_class_cpu',
-           'KittiProtocol', 'EvalClassSpec', 'KITTI_PROTOCOL', 'RZDG_PROTOCOL', 'get_protocol',
-           'bev_overlap_cpu', 'box3d_overlap_cpu', 'instances_to_kitti_annos']
+_EXPORTS = {
+    'rzdg.evaluation.kitti_cpu': ('KITTI_PROTOCOL', 'RZDG_PROTOCOL', 'EvalClassSpec',
+                                  'KittiProtocol', 'do_eval_cpu', 'eval_class_cpu',
+                                  'get_protocol', 'kitti_eval_cpu'),
+    'rzdg.evaluation.rotated_iou': ('bev_overlap_cpu', 'box3d_overlap_cpu'),
+    'rzdg.evaluation.rzdg_metric': ('RZDGKittiMetric', 'instances_to_kitti_annos'),
+}
+_MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}
+
+__all__ = sorted(_MODULE_OF)
+
+
+def __getattr__(name):
+    if name not in _MODULE_OF:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    return getattr(import_module(_MODULE_OF[name]), name)
