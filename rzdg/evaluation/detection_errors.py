@@ -1,0 +1,396 @@
+"""Where a 3D detector fails, as numbers a detector-error model can be fitted to (issue #18):
+recall by range, occlusion and LiDAR points per class and barrier kind, nuScenes-style TP errors
+(ATE with its longitudinal / lateral parts, AOE, ASE), why false positives happen, score
+histograms, and how misses and false positives persist from one key frame to the next.
+
+Pure numpy (shapely for the 3D IoU matcher); boxes are LiDAR boxes ``x y z_bottom l w h yaw``.
+Every key of the report is documented in docs/detection_errors.md.
+"""
+from __future__ import annotations
+
+from collections import Counter, defaultdict
+from dataclasses import dataclass
+
+import numpy as np
+
+from rzdg.datasets.readers import CLASSES
+from rzdg.evaluation.detection_matching import FP_CATEGORIES, Matcher, match_frame
+from rzdg.structures.frames import apply_transform, wrap_angle_rad
+
+SCORE_THRESHOLDS = (0.1, 0.2, 0.3, 0.5)
+RANGE_BINS_M = (0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, np.inf)   # BEV distance to the LiDAR
+LIDAR_POINT_BINS = (0, 1, 5, 10, 20, 50, 100, np.inf)              # [lo, hi) points in the box
+OCCLUSION_LEVELS = (0, 1, 2, 3)                                     # label field
+HISTOGRAM_EDGES = tuple(round(0.05 * i, 2) for i in range(21))      # score, 0.05 wide
+# the simulator's barrier kinds (rzdg.sim.barriers) by GT box length, which separates them with
+# 0.1 m to spare: board and double_board 1.6 m (one box: the second rail is lower, inside it),
+# guide walls 1.8 m (plastic) and 2.0 m (concrete), fence panels 3.45 m
+BARRIER_KIND_LENGTH_BINS_M = (('board', 0.0, 1.7), ('wall', 1.7, 2.6), ('fence', 2.6, np.inf))
+# a barrier's box looks the same turned by 180 deg, so its yaw error is taken modulo pi
+YAW_PERIOD_RAD = {'road_beacon': 2 * np.pi, 'barrier': np.pi}
+PERSISTENCE_RADIUS_M = 0.5
+
+
+@dataclass
+class FrameBoxes:
+    """One key frame's GT boxes and detections (LiDAR boxes, classes, per-box fields)."""
+
+    frame_id: str
+    gt_boxes: np.ndarray            # (G, 7)
+    gt_classes: np.ndarray          # (G,) class names
+    gt_occluded: np.ndarray         # (G,) label field 0..3
+    gt_lidar_points: np.ndarray     # (G,) points of the frame's scan inside the box
+    gt_object_ids: np.ndarray       # (G,) track_0 object id, -1 when unknown
+    det_boxes: np.ndarray           # (D, 7)
+    det_classes: np.ndarray         # (D,)
+    det_scores: np.ndarray          # (D,)
+    scene: str | None = None
+    timestamp_s: float | None = None
+    lidar_to_world: np.ndarray | None = None   # 4x4 LiDAR -> the scene's ENU frame
+
+    def __post_init__(self):
+        self.gt_boxes = np.asarray(self.gt_boxes, dtype=np.float64).reshape(-1, 7)
+        self.det_boxes = np.asarray(self.det_boxes, dtype=np.float64).reshape(-1, 7)
+        num_gt, num_det = len(self.gt_boxes), len(self.det_boxes)
+        self.gt_classes = np.asarray(self.gt_classes, dtype=object).reshape(num_gt)
+        self.gt_occluded = np.asarray(self.gt_occluded, dtype=np.int64).reshape(num_gt)
+        self.gt_lidar_points = np.asarray(self.gt_lidar_points, dtype=np.int64).reshape(num_gt)
+        self.gt_object_ids = np.asarray(self.gt_object_ids, dtype=np.int64).reshape(num_gt)
+        self.det_classes = np.asarray(self.det_classes, dtype=object).reshape(num_det)
+        self.det_scores = np.asarray(self.det_scores, dtype=np.float64).reshape(num_det)
+
+
+# ---------------------------------------------------------------- per-box quantities
+def barrier_kind(length_m) -> np.ndarray:
+    """GT box length (m) -> BARRIER_KIND_LENGTH_BINS_M name per box."""
+    length = np.asarray(length_m, dtype=np.float64)
+    kind = np.full(length.shape, '', dtype=object)
+    for name, lo, hi in BARRIER_KIND_LENGTH_BINS_M:
+        kind[(length >= lo) & (length < hi)] = name
+    return kind
+
+
+def group_names() -> list[str]:
+    """The report's GT groups: each class, and each barrier kind as ``barrier/<kind>``."""
+    return [*CLASSES, *(f'barrier/{k}' for k, _, _ in BARRIER_KIND_LENGTH_BINS_M)]
+
+
+def gt_groups(classes, boxes) -> np.ndarray:
+    """(G, len(group_names())) bool: which groups each GT box is in."""
+    classes = np.asarray(classes)
+    kind = barrier_kind(np.asarray(boxes, dtype=np.float64).reshape(-1, 7)[:, 3])
+    names = group_names()
+    return np.stack([classes == name if '/' not in name else
+                     (classes == 'barrier') & (kind == name.split('/')[1])
+                     for name in names], axis=1).reshape(len(classes), len(names))
+
+
+def centre_errors_m(det_boxes, gt_boxes):
+    """Matched pairs -> (ATE, longitudinal, lateral) (m): the BEV centre distance and the
+    detection's offset along the GT box's length axis and across it (signed)."""
+    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)
+    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)
+    dx, dy = det[:, 0] - gt[:, 0], det[:, 1] - gt[:, 1]
+    cos, sin = np.cos(gt[:, 6]), np.sin(gt[:, 6])
+    return np.hypot(dx, dy), dx * cos + dy * sin, -dx * sin + dy * cos
+
+
+def yaw_errors_rad(det_yaw_rad, gt_yaw_rad, period_rad) -> np.ndarray:
+    """Absolute yaw difference modulo ``period_rad``, in [0, period / 2]."""
+    diff = np.asarray(det_yaw_rad, dtype=np.float64) - np.asarray(gt_yaw_rad, dtype=np.float64)
+    period = np.asarray(period_rad, dtype=np.float64)
+    return np.abs(wrap_angle_rad(diff * (2 * np.pi / period)) * (period / (2 * np.pi)))
+
+
+def aligned_iou3d(det_boxes, gt_boxes) -> np.ndarray:
+    """3D IoU of matched pairs after moving and turning the detection onto its GT box (only the
+    sizes count): 1 - ASE."""
+    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)[:, 3:6]
+    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)[:, 3:6]
+    inter = np.prod(np.minimum(det, gt), axis=1)
+    return inter / (np.prod(det, axis=1) + np.prod(gt, axis=1) - inter)
+
+
+# ---------------------------------------------------------------- summaries
+def _key(t: float) -> str:
+    return f'{t:g}'
+
+
+def _range_label(lo, hi) -> str:
+    return f'{lo:g}-{hi:g}'
+
+
+def _points_label(lo, hi) -> str:
+    return f'{lo}+' if np.isinf(hi) else f'{lo}' if hi - lo == 1 else f'{lo}-{int(hi) - 1}'
+
+
+def score_bins(thresholds) -> list[tuple[float, float]]:
+    """[lo, hi) score bins between 0, the thresholds and 1 (the last one includes 1)."""
+    return _pairs([0.0, *thresholds, 1.0])
+
+
+def _in_score_bin(scores, lo, hi):
+    return (scores >= lo) & ((scores < hi) | ((hi == 1.0) & (scores <= hi)))
+
+
+def _recall(hit_scores, thresholds) -> dict:
+    n = len(hit_scores)
+    return {'n': n, 'recall': {_key(t): float(np.mean(hit_scores >= t)) if n else None
+                               for t in thresholds}}
+
+
+def _mean(values):
+    return float(np.mean(values)) if len(values) else None
+
+
+def _median(values):
+    return float(np.median(values)) if len(values) else None
+
+
+def _tp_errors(errors: dict, mask) -> dict:
+    """Mean / median of the TP errors of the pairs in ``mask``."""
+    ate, lon, lat = errors['ate_m'][mask], errors['longitudinal_m'][mask], errors['lateral_m'][mask]
+    aoe, ase = errors['aoe_rad'][mask], errors['ase'][mask]
+    return {'n': int(mask.sum()),
+            'ate_m': {'mean': _mean(ate), 'median': _median(ate)},
+            'longitudinal_m': {'mean_abs': _mean(np.abs(lon)), 'mean': _mean(lon)},
+            'lateral_m': {'mean_abs': _mean(np.abs(lat)), 'mean': _mean(lat)},
+            'aoe_rad': {'mean': _mean(aoe), 'median': _median(aoe)},
+            'ase': {'mean': _mean(ase), 'median': _median(ase)}}
+
+
+def _binned_recall(values, hit_scores, bins, label, thresholds) -> dict:
+    return {label(lo, hi): _recall(hit_scores[(values >= lo) & (values < hi)], thresholds)
+            for lo, hi in bins}
+
+
+def _pairs(edges):
+    return list(zip(edges[:-1], edges[1:]))
+
+
+# ---------------------------------------------------------------- collection over frames
+def _key_frame_order(frames) -> dict:
+    """``{frame index: (scene, position among the scene's key frames in time order)}``."""
+    by_scene = defaultdict(list)
+    for i, frame in enumerate(frames):
+        if frame.scene is not None:
+            by_scene[frame.scene].append(i)
+    order = {}
+    for scene, idx in by_scene.items():
+        idx.sort(key=lambda i: (frames[i].timestamp_s is None, frames[i].timestamp_s or 0.0))
+        order.update({i: (scene, pos) for pos, i in enumerate(idx)})
+    return order
+
+
+def _concat(columns: dict) -> dict:
+    return {k: np.concatenate(v) for k, v in columns.items()}
+
+
+def _collect(frames, matcher: Matcher):
+    """Per-GT and per-detection columns over all frames (one matching), and the
+    ``(scene, position)`` of every frame in a scene."""
+    if not frames:
+        raise ValueError('no frames to analyse')
+    order = _key_frame_order(frames)
+    gt, det = defaultdict(list), defaultdict(list)
+    for i, f in enumerate(frames):
+        match = match_frame(f.det_boxes, f.det_classes, f.det_scores, f.gt_boxes, f.gt_classes,
+                            matcher)
+        scene, pos = order.get(i, (None, -1))
+        num_gt, num_det = len(f.gt_classes), len(f.det_classes)
+        hit = match.gt_det >= 0
+        scores = f.det_scores
+        hit_score = np.full(num_gt, np.nan)
+        hit_score[hit] = scores[match.gt_det[hit]]
+        groups = gt_groups(f.gt_classes, f.gt_boxes)
+        gt['class'].append(f.gt_classes)
+        gt['groups'].append(groups)
+        gt['range_m'].append(np.hypot(f.gt_boxes[:, 0], f.gt_boxes[:, 1]))
+        gt['occluded'].append(f.gt_occluded)
+        gt['lidar_points'].append(f.gt_lidar_points)
+        gt['hit_score'].append(hit_score)
+        # an object is its track_0 id within its scene
+        gt['object'].append(np.array([f'{scene}:{o}' if scene is not None and o >= 0 else None
+                                      for o in f.gt_object_ids], dtype=object).reshape(num_gt))
+        gt['position'].append(np.full(num_gt, pos))
+        tp = match.det_gt >= 0
+        d_boxes, g_boxes = f.det_boxes[tp], f.gt_boxes[match.det_gt[tp]]
+        ate, lon, lat = centre_errors_m(d_boxes, g_boxes)
+        period = np.array([YAW_PERIOD_RAD[c] for c in f.det_classes[tp]])
+        det['class'].append(f.det_classes)
+        det['score'].append(scores)
+        det['category'].append(match.fp_category)
+        gt_group = np.zeros((num_det, groups.shape[1]), bool)
+        gt_group[tp] = groups[match.det_gt[tp]]
+        det['gt_groups'].append(gt_group)
+        for name, values in (('ate_m', ate), ('longitudinal_m', lon), ('lateral_m', lat),
+                             ('aoe_rad', yaw_errors_rad(d_boxes[:, 6], g_boxes[:, 6], period)),
+                             ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes))):
+            column = np.full(num_det, np.nan)
+            column[tp] = values
+            det[name].append(column)
+        located = f.lidar_to_world is not None and scene is not None
+        det['world_xy'].append(apply_transform(f.lidar_to_world, f.det_boxes[:, :3])[:, :2]
+                               if located else np.full((num_det, 2), np.nan))
+        det['scene'].append(np.full(num_det, scene, dtype=object))
+        det['position'].append(np.full(num_det, pos))
+    return _concat(gt), _concat(det), set(order.values())
+
+
+# ---------------------------------------------------------------- persistence
+def miss_persistence(objects, positions, hit_scores, threshold) -> dict:
+    """Per GT object (``scene:track id``): runs of misses over consecutive key frames of its scene
+    in which it is labelled (a frame without its label ends a run), and the chance of a miss
+    after a miss and after a detection."""
+    seen = defaultdict(list)
+    for obj, pos, score in zip(objects, positions, hit_scores):
+        if obj is not None:
+            seen[obj].append((int(pos), bool(score >= threshold)))
+    runs, after = Counter(), {True: [0, 0], False: [0, 0]}     # hit -> [pairs, misses next]
+    never = 0
+    for track in seen.values():
+        track.sort()
+        never += not any(hit for _, hit in track)
+        run = 0
+        for k, (pos, hit) in enumerate(track):
+            if k and pos == track[k - 1][0] + 1:
+                after[track[k - 1][1]][0] += 1
+                after[track[k - 1][1]][1] += not hit
+            elif run:                                  # a gap ends the run
+                runs[run] += 1
+                run = 0
+            if hit and run:
+                runs[run] += 1
+            run = 0 if hit else run + 1
+        if run:
+            runs[run] += 1
+    lengths = np.repeat(list(runs), list(runs.values())) if runs else np.array([])
+    return {'objects': len(seen), 'never_detected': never / len(seen) if seen else None,
+            'miss_runs': {str(k): runs[k] for k in sorted(runs)},
+            'mean_miss_run': _mean(lengths),
+            'pairs_after_miss': after[False][0], 'pairs_after_hit': after[True][0],
+            'p_miss_after_miss': after[False][1] / after[False][0] if after[False][0] else None,
+            'p_miss_after_hit': after[True][1] / after[True][0] if after[True][0] else None}
+
+
+def fp_repeats(det, frame_keys: set, cls, threshold, radius_m=PERSISTENCE_RADIUS_M) -> dict:
+    """Share of the FPs of ``cls`` (score >= threshold) at a key frame that has a next key frame
+    in its scene with an FP of the same class within ``radius_m`` there, in the scene's world
+    (ENU) frame."""
+    fp = ((det['class'] == cls) & (det['category'] != '') & (det['score'] >= threshold)
+          & np.isfinite(det['world_xy'][:, 0]))
+    at = defaultdict(list)
+    for i in np.flatnonzero(fp):
+        at[(det['scene'][i], int(det['position'][i]))].append(i)
+    n = repeated = 0
+    for (scene, pos), idx in at.items():
+        if (scene, pos + 1) not in frame_keys:
+            continue
+        n += len(idx)
+        nxt = at.get((scene, pos + 1), [])
+        if nxt:
+            dist = np.linalg.norm(det['world_xy'][idx][:, None] - det['world_xy'][nxt][None],
+                                  axis=2)
+            repeated += int((dist <= radius_m).any(axis=1).sum())
+    return {'n': n, 'repeated': repeated / n if n else None}
+
+
+# ---------------------------------------------------------------- the report
+def _class_report(gt, det, frame_keys, cls, thresholds, persistence_radius_m) -> dict:
+    """summary, false_positives, score_histograms and fp_repeats of one detected class."""
+    mine = det['class'] == cls
+    scores, category = det['score'][mine], det['category'][mine]
+    is_fp = category != ''
+    n_gt = int(np.sum(gt['class'] == cls))
+    summary = {}
+    for t in thresholds:
+        n_tp, n_fp = int(np.sum(~is_fp & (scores >= t))), int(np.sum(is_fp & (scores >= t)))
+        summary[_key(t)] = {'gt': n_gt, 'tp': n_tp, 'fp': n_fp,
+                            'recall': n_tp / n_gt if n_gt else None,
+                            'precision': n_tp / (n_tp + n_fp) if n_tp + n_fp else None}
+    fp_scores, fp_category = scores[is_fp], category[is_fp]
+    false_positives = {
+        'n': len(fp_scores),
+        'by_category': {c: int(np.sum(fp_category == c)) for c in FP_CATEGORIES},
+        'by_score_bin': {_range_label(lo, hi): {
+            c: int(np.sum((fp_category == c) & _in_score_bin(fp_scores, lo, hi)))
+            for c in FP_CATEGORIES} for lo, hi in score_bins(thresholds)}}
+    histograms = {'tp': np.histogram(scores[~is_fp], HISTOGRAM_EDGES)[0].tolist(),
+                  'fp': np.histogram(fp_scores, HISTOGRAM_EDGES)[0].tolist()}
+    repeats = {_key(t): fp_repeats(det, frame_keys, cls, t, persistence_radius_m)
+               for t in thresholds}
+    return dict(summary=summary, false_positives=false_positives, histograms=histograms,
+                repeats=repeats)
+
+
+def _group_report(gt, det, g, thresholds) -> dict:
+    """recall, tp_errors and miss_runs of one GT group (column ``g`` of gt_groups)."""
+    mask = gt['groups'][:, g]
+    hits, occluded = gt['hit_score'][mask], gt['occluded'][mask]
+    recall = {
+        'all': _recall(hits, thresholds),
+        'by_range_m': _binned_recall(gt['range_m'][mask], hits, _pairs(RANGE_BINS_M),
+                                     _range_label, thresholds),
+        'by_occlusion': {str(level): _recall(hits[occluded == level], thresholds)
+                         for level in OCCLUSION_LEVELS},
+        'by_lidar_points': _binned_recall(gt['lidar_points'][mask], hits,
+                                          _pairs(LIDAR_POINT_BINS), _points_label, thresholds)}
+    tp_of_group = det['gt_groups'][:, g]
+    tp_errors = {_key(t): _tp_errors(det, tp_of_group & (det['score'] >= t)) for t in thresholds}
+    miss_runs = {_key(t): miss_persistence(gt['object'][mask], gt['position'][mask], hits, t)
+                 for t in thresholds}
+    return dict(recall=recall, tp_errors=tp_errors, miss_runs=miss_runs)
+
+
+def analyze_matching(frames, matcher: Matcher, thresholds=SCORE_THRESHOLDS,
+                     persistence_radius_m: float = PERSISTENCE_RADIUS_M) -> dict:
+    """The report of one matching (docs/detection_errors.md, ``matchings.<name>``)."""
+    gt, det, frame_keys = _collect(frames, matcher)
+    classes = {c: _class_report(gt, det, frame_keys, c, thresholds, persistence_radius_m)
+               for c in CLASSES}
+    groups = {name: _group_report(gt, det, g, thresholds)
+              for g, name in enumerate(group_names())}
+    return {
+        'summary': {c: r['summary'] for c, r in classes.items()},
+        'recall': {name: r['recall'] for name, r in groups.items()},
+        'tp_errors': {name: r['tp_errors'] for name, r in groups.items()},
+        'false_positives': {c: r['false_positives'] for c, r in classes.items()},
+        'score_histograms': {'edges': list(HISTOGRAM_EDGES),
+                             **{c: r['histograms'] for c, r in classes.items()}},
+        'persistence': {'miss_runs': {name: r['miss_runs'] for name, r in groups.items()},
+                        'fp_repeats': {c: r['repeats'] for c, r in classes.items()}}}
+
+
+def key_frame_step_s(frames) -> float | None:
+    """Median time between consecutive analysed key frames of a scene (the persistence step)."""
+    stamps = defaultdict(list)
+    for f in frames:
+        if f.scene is not None and f.timestamp_s is not None:
+            stamps[f.scene].append(f.timestamp_s)
+    steps = np.concatenate([np.diff(sorted(v)) for v in stamps.values()]) if stamps else []
+    return _median(steps)
+
+
+def detection_error_report(frames, matchers=(Matcher(),), thresholds=SCORE_THRESHOLDS,
+                           persistence_radius_m: float = PERSISTENCE_RADIUS_M) -> dict:
+    """Everything but the run metadata: the settings and one report per matching."""
+    thresholds = tuple(sorted(float(t) for t in thresholds))
+    if not thresholds or thresholds[0] <= 0 or thresholds[-1] >= 1:
+        raise ValueError(f'score thresholds must lie in (0, 1), got {thresholds}')
+    return {
+        'frames': len(frames),
+        'gt_boxes': int(sum(len(f.gt_classes) for f in frames)),
+        'detections': int(sum(len(f.det_classes) for f in frames)),
+        'settings': {
+            'score_thresholds': list(thresholds),
+            'range_bins_m': [_range_label(lo, hi) for lo, hi in _pairs(RANGE_BINS_M)],
+            'lidar_point_bins': [_points_label(lo, hi) for lo, hi in _pairs(LIDAR_POINT_BINS)],
+            'occlusion_levels': list(OCCLUSION_LEVELS),
+            'barrier_kind_length_bins_m': {k: [lo, None if np.isinf(hi) else hi]
+                                           for k, lo, hi in BARRIER_KIND_LENGTH_BINS_M},
+            'yaw_period_rad': dict(YAW_PERIOD_RAD),
+            'fp_near_m': {m.name: m.near_m for m in matchers},
+            'persistence_radius_m': persistence_radius_m,
+            'key_frame_step_s': key_frame_step_s(frames)},
+        'matchings': {m.name: analyze_matching(frames, m, thresholds, persistence_radius_m)
+                      for m in matchers}}
