@@ -19,7 +19,9 @@ def _run(code: str):
 
 
 @pytest.mark.parametrize('module', ['rzdg', 'rzdg.geo', 'rzdg.tracking', 'rzdg.sim',
-                                    'rzdg.datasets.readers', 'rzdg.datasets.scenes'])
+                                    'rzdg.datasets.readers', 'rzdg.datasets.scenes',
+                                    'rzdg.evaluation.detection_errors',
+                                    'tools.analyze_detections'])
 def test_pure_numpy_packages_import_no_torch(module):
     loaded = _run(f'import json, sys, {module}\n'
                   f'print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))')

@@ -1,0 +1,294 @@
+"""rzdg.evaluation.detection_errors / detection_matching and tools/analyze_detections.py on
+hand-made frames where every number is known."""
+import json
+
+import numpy as np
+import pytest
+
+from rzdg.evaluation.detection_errors import (FrameBoxes, barrier_kind, detection_error_report,
+                                              yaw_errors_rad)
+from rzdg.evaluation.detection_matching import Matcher, iou3d, match_frame
+
+THRESHOLDS = (0.1, 0.2, 0.5, 0.7)
+BOARD = (1.6, 0.3, 1.0)          # l w h (m)
+FENCE = (3.45, 0.65, 2.0)
+HALF_PI = np.pi / 2
+
+
+def _box(x, y, dims, yaw=0.0):
+    return [x, y, -1.9, *dims, yaw]
+
+
+def _translation(dx):
+    out = np.eye(4)
+    out[0, 3] = dx
+    return out
+
+
+def _frame(frame_id, ego_x, dets, fence_points=12, board_hit=True):
+    """Two barriers of one scene, seen from an ego at world x = ego_x (LiDAR = world shifted):
+    a board (object 1) at world (10, 2), a fence panel across the road (object 2) at (20, -3)."""
+    gt_boxes = [_box(10 - ego_x, 2, BOARD), _box(20 - ego_x, -3, FENCE, HALF_PI)]
+    return FrameBoxes(
+        frame_id=frame_id, gt_boxes=gt_boxes, gt_classes=['barrier', 'barrier'],
+        gt_occluded=[0, 2], gt_lidar_points=[0, fence_points], gt_object_ids=[1, 2],
+        det_boxes=[d[0] for d in dets], det_classes=[d[1] for d in dets],
+        det_scores=[d[2] for d in dets], scene='s', timestamp_s=0.4 * int(frame_id),
+        lidar_to_world=_translation(ego_x))
+
+
+def _frames():
+    a = _frame('0', 0.0, [
+        (_box(10, 2, BOARD), 'barrier', 0.92),                        # exact TP of the board
+        # the fence, 0.3 m along its lateral axis (-x for yaw 90 deg), 0.1 rad turned, shorter
+        (_box(19.7, -3, (3.0, 0.65, 2.0), HALF_PI + 0.1), 'barrier', 0.62),
+        (_box(10.1, 2, BOARD), 'barrier', 0.42),                      # duplicate of the board
+        (_box(20, -3.2, (0.3, 0.36, 1.0)), 'road_beacon', 0.37),      # wrong class at the fence
+        (_box(30, 10, (0.3, 0.36, 1.0)), 'road_beacon', 0.17)])       # background
+    b = _frame('1', 5.0, [
+        (_box(15, -3, FENCE, HALF_PI - np.pi), 'barrier', 0.82),      # fence, turned 180 deg
+        (_box(25.2, 10, (0.3, 0.36, 1.0)), 'road_beacon', 0.27)])     # world (30.2, 10) again
+    c = _frame('2', 8.0, [(_box(12, -3, FENCE, HALF_PI), 'barrier', 0.76)])
+    return [a, b, c]
+
+
+@pytest.fixture(scope='module')
+def centre():
+    report = detection_error_report(_frames(), [Matcher('centre', 0.5)], THRESHOLDS)
+    assert report['frames'] == 3 and report['gt_boxes'] == 6 and report['detections'] == 8
+    assert report['settings']['key_frame_step_s'] == pytest.approx(0.4)
+    return report['matchings']['centre_0.5m']
+
+
+def _recalls(cell):
+    return [cell['recall'][f'{t:g}'] for t in THRESHOLDS]
+
+
+def test_recall_per_class_kind_range_occlusion_and_points(centre):
+    recall = centre['recall']
+    assert recall['barrier']['all']['n'] == 6
+    assert _recalls(recall['barrier']['all']) == pytest.approx([4 / 6, 4 / 6, 4 / 6, 3 / 6])
+    assert _recalls(recall['barrier/board']['all']) == pytest.approx([1 / 3] * 4)
+    assert _recalls(recall['barrier/fence']['all']) == pytest.approx([1, 1, 1, 2 / 3])
+    assert recall['barrier/wall']['all'] == {'n': 0, 'recall': dict.fromkeys(
+        ['0.1', '0.2', '0.5', '0.7'])}
+    assert recall['road_beacon']['all']['n'] == 0
+    by_range = recall['barrier']['by_range_m']        # ranges 10.2, 20.2 | 5.4, 15.3 | 2.8, 12.4
+    assert {k: v['n'] for k, v in by_range.items() if v['n']} == {'0-10': 2, '10-20': 3,
+                                                                   '20-30': 1}
+    assert _recalls(by_range['0-10']) == [0, 0, 0, 0]
+    assert _recalls(by_range['10-20']) == [1, 1, 1, 1]
+    assert _recalls(by_range['20-30']) == [1, 1, 1, 0]
+    assert list(by_range) == ['0-10', '10-20', '20-30', '30-40', '40-50', '50-60', '60-inf']
+    by_occlusion = recall['barrier']['by_occlusion']
+    assert _recalls(by_occlusion['0']) == pytest.approx([1 / 3] * 4)
+    assert _recalls(by_occlusion['2']) == pytest.approx([1, 1, 1, 2 / 3])
+    assert by_occlusion['1']['n'] == by_occlusion['3']['n'] == 0
+    points = recall['barrier']['by_lidar_points']
+    assert list(points) == ['0', '1-4', '5-9', '10-19', '20-49', '50-99', '100+']
+    assert (points['0']['n'], points['10-19']['n']) == (3, 3)
+
+
+def test_tp_errors_ate_split_along_and_across_the_box_aoe_modulo_pi_ase(centre):
+    barrier = centre['tp_errors']['barrier']['0.1']   # the board twice, the fence three times
+    assert barrier['n'] == 4
+    assert barrier['ate_m'] == pytest.approx({'mean': 0.3 / 4, 'median': 0.0})
+    assert barrier['lateral_m'] == pytest.approx({'mean_abs': 0.3 / 4, 'mean': 0.3 / 4})
+    assert barrier['longitudinal_m'] == pytest.approx({'mean_abs': 0.0, 'mean': 0.0}, abs=1e-12)
+    # the fence turned by 180 deg in frame 1 is no yaw error for a barrier
+    assert barrier['aoe_rad'] == pytest.approx({'mean': 0.1 / 4, 'median': 0.0}, abs=1e-12)
+    ase = 1 - 3.0 / 3.45                 # same width and height, 3.0 of 3.45 m long
+    assert barrier['ase'] == pytest.approx({'mean': ase / 4, 'median': 0.0}, abs=1e-12)
+    fence = centre['tp_errors']['barrier/fence']['0.1']
+    assert fence['n'] == 3 and fence['ate_m']['mean'] == pytest.approx(0.1)
+    assert fence['aoe_rad']['mean'] == pytest.approx(0.1 / 3)
+    high = centre['tp_errors']['barrier']['0.7']
+    assert high['n'] == 3 and high['ate_m']['mean'] == pytest.approx(0.0, abs=1e-12)
+    assert centre['tp_errors']['road_beacon']['0.1']['ate_m'] == {'mean': None, 'median': None}
+
+
+def test_yaw_error_period():
+    assert yaw_errors_rad(np.pi - 0.1, 0.0, np.pi) == pytest.approx(0.1)
+    assert yaw_errors_rad(np.pi - 0.1, 0.0, 2 * np.pi) == pytest.approx(np.pi - 0.1)
+    assert yaw_errors_rad(-3.0, 3.0, 2 * np.pi) == pytest.approx(2 * np.pi - 6.0)
+
+
+def test_false_positive_categories_summary_and_histograms(centre):
+    fp = centre['false_positives']
+    assert fp['barrier']['n'] == 1 and fp['barrier']['by_category']['duplicate'] == 1
+    assert fp['road_beacon']['by_category'] == {'duplicate': 0, 'mislocalized': 0,
+                                                'wrong_class': 1, 'background': 2}
+    assert list(fp['road_beacon']['by_score_bin']) == ['0-0.1', '0.1-0.2', '0.2-0.5',
+                                                       '0.5-0.7', '0.7-1']
+    assert fp['road_beacon']['by_score_bin']['0.1-0.2']['background'] == 1     # 0.17
+    assert fp['road_beacon']['by_score_bin']['0.2-0.5'] == {
+        'duplicate': 0, 'mislocalized': 0, 'wrong_class': 1, 'background': 1}  # 0.37, 0.27
+    assert centre['summary']['barrier']['0.1'] == {'gt': 6, 'tp': 4, 'fp': 1,
+                                                   'recall': 4 / 6, 'precision': 0.8}
+    assert centre['summary']['barrier']['0.5']['precision'] == 1.0
+    assert centre['summary']['road_beacon']['0.1']['recall'] is None
+    assert centre['summary']['road_beacon']['0.5']['precision'] is None
+    hist = centre['score_histograms']
+    assert len(hist['edges']) == 21 and hist['edges'][1] == 0.05
+    tp, fp_hist = np.array(hist['barrier']['tp']), np.array(hist['barrier']['fp'])
+    assert np.flatnonzero(tp).tolist() == [12, 15, 16, 18] and tp.sum() == 4   # .62 .76 .82 .92
+    assert np.flatnonzero(fp_hist).tolist() == [8]                               # .42
+    assert np.flatnonzero(hist['road_beacon']['fp']).tolist() == [3, 5, 7]      # .17 .27 .37
+    assert sum(hist['road_beacon']['tp']) == 0
+
+
+def test_persistence_of_misses_and_false_positives(centre):
+    runs = centre['persistence']['miss_runs']['barrier']
+    # board: hit, miss, miss; fence: hit (0.62), hit, hit
+    assert runs['0.1'] == {'objects': 2, 'never_detected': 0.0, 'miss_runs': {'2': 1},
+                           'mean_miss_run': 2.0, 'pairs_after_miss': 1, 'pairs_after_hit': 3,
+                           'p_miss_after_miss': 1.0, 'p_miss_after_hit': pytest.approx(1 / 3)}
+    # at 0.7 the fence's first detection (0.62) is a miss too
+    assert runs['0.7']['miss_runs'] == {'1': 1, '2': 1}
+    assert (runs['0.7']['p_miss_after_miss'], runs['0.7']['p_miss_after_hit']) == (0.5, 0.5)
+    repeats = centre['persistence']['fp_repeats']['road_beacon']
+    # frame 0's background FP is back 0.2 m away in the world at frame 1; the wrong-class FP
+    # is not, nor frame 1's FP at frame 2; frame 2 has no next frame
+    assert repeats['0.1'] == {'n': 3, 'repeated': pytest.approx(1 / 3)}
+    assert repeats['0.2'] == {'n': 2, 'repeated': 0.0}
+    assert repeats['0.5'] == {'n': 0, 'repeated': None}
+    assert centre['persistence']['fp_repeats']['barrier']['0.1'] == {'n': 1, 'repeated': 0.0}
+
+
+def test_greedy_matching_by_score_prefers_the_higher_score():
+    gt = np.array([_box(10, 0, BOARD)])
+    dets = np.array([_box(10.05, 0, BOARD), _box(10.0, 0, BOARD)])
+    match = match_frame(dets, ['barrier'] * 2, [0.3, 0.8], gt, ['barrier'])
+    assert match.det_gt.tolist() == [-1, 0] and match.gt_det.tolist() == [1]
+    assert match.fp_category.tolist() == ['duplicate', '']
+    empty = match_frame(np.zeros((0, 7)), [], [], gt, ['barrier'])
+    assert empty.gt_det.tolist() == [-1] and len(empty.det_gt) == 0
+
+
+def test_iou3d_and_its_matcher():
+    gt = np.array([[0, 0, 0, 2.0, 1.0, 1.0, 0.0]])
+    turned = np.array([[0, 0, 0, 2.0, 1.0, 1.0, HALF_PI]])         # 1 x 1 overlap of 2 + 2
+    assert iou3d(gt, turned)[0, 0] == pytest.approx(1 / 3)
+    half_up = np.array([[0, 0, 0.5, 2.0, 1.0, 1.0, 0.0]])          # 1 m^3 shared of 2 + 2
+    assert iou3d(gt, half_up)[0, 0] == pytest.approx(1 / 3)
+    shifted = np.array([[0.5, 0, 0, 2.0, 1.0, 1.0, 0.0], [1.0, 0, 0, 2.0, 1.0, 1.0, 0.0]])
+    assert iou3d(shifted, gt)[:, 0] == pytest.approx([1.5 / 2.5, 1 / 3])
+    matcher = Matcher('iou3d', 0.5, near_m=1.5)
+    match = match_frame(shifted[::-1], ['barrier'] * 2, [0.9, 0.5], gt, ['barrier'], matcher)
+    # the 1 m shift scores first but overlaps 1/3 only: mislocalized; the 0.5 m one matches
+    assert match.det_gt.tolist() == [-1, 0]
+    assert match.fp_category.tolist() == ['mislocalized', '']
+    assert Matcher('iou3d', 0.5).name == 'iou3d_0.5' and Matcher().name == 'centre_0.5m'
+
+
+def test_barrier_kind_bins_hold_the_simulators_barriers():
+    from rzdg.sim.barriers import SHAPES
+    from rzdg.sim.geometry import make_object
+    rng = np.random.default_rng(0)
+    for kind, shape in SHAPES.items():
+        for _ in range(8):                    # guide walls: plastic 1.8 m or concrete 2.0 m
+            box = make_object('barrier', shape(rng), 0.0, 0.0, 0.0).box
+            assert barrier_kind([box[3]])[0] == {'double_board': 'board'}.get(kind, kind), box
+
+
+def test_thresholds_must_be_scores():
+    with pytest.raises(ValueError, match='thresholds'):
+        detection_error_report(_frames(), [Matcher()], (0.1, 1.0))
+
+
+# ---------------------------------------------------------------- tools/analyze_detections.py
+def _kitti_axes_calib():
+    from rzdg.structures.frames import Calibration
+    axes = np.eye(4)
+    axes[:3, :3] = [[0, -1, 0], [0, 0, -1], [1, 0, 0]]     # LiDAR x forward -> camera z
+    return Calibration(P0=np.array([[700.0, 0, 640, 0], [0, 700, 360, 0], [0, 0, 1, 0]]),
+                       R0_rect=np.eye(4), Tr_velo_to_cam=axes, Tr_imu_to_velo=np.eye(4))
+
+
+def _objects(calib, boxes_lidar, classes, scores=None):
+    from rzdg.datasets.readers import LabelObject
+    from rzdg.evaluation.predictions import result_object
+    from rzdg.structures.frames import lidar_boxes_to_cam
+    cam = lidar_boxes_to_cam(np.array(boxes_lidar, dtype=np.float64), calib)  # x y z h w l ry
+    if scores is not None:
+        return [result_object(c, b[:3], b[3:6], b[6], s) for b, c, s in zip(cam, classes, scores)]
+    return [LabelObject(cls=c, truncated=0.0, occluded=1, alpha=0.0,
+                        bbox2d=np.array([600.0, 300, 640, 360]), dims_hwl=b[3:6],
+                        location_rect=b[:3], rotation_y=float(b[6])) for b, c in zip(cam, classes)]
+
+
+@pytest.fixture
+def tiny_root(tmp_path):
+    """Two key frames of one val scene written with the simulator's writers, a barrier and a
+    beacon (7 and 3 LiDAR returns inside), and tools/test.py-style result files: frame 0 finds
+    the beacon and a background barrier, frame 1 both objects and the same background barrier."""
+    from rzdg.evaluation.predictions import write_prediction_files
+    from rzdg.sim.writer import write_frame, write_imageset, write_sequence
+    from rzdg.structures.frames import Pose
+    root, pred = tmp_path / 'data', tmp_path / 'pred'
+    calib = _kitti_axes_calib()
+    barrier, beacon = [10, 2, -1.7, 1.6, 0.3, 1.0, 0.0], [15, -1, -1.7, 0.3, 0.36, 1.0, 0.0]
+    background = [30, 5, -1.7, 1.6, 0.3, 1.0, 0.0]
+    inside = [[10 + 0.1 * k, 2, -1.2, 0.5] for k in range(-3, 4)] + \
+        [[15, -1, -1.6 + 0.3 * k, 0.5] for k in range(3)]
+    points = np.array(inside + [[5, 5, -1.7, 0.2], [40, 0, 0, 0.1]], dtype=np.float32)
+    pose = Pose(48.1, 11.5, 500.0, 0.0, 0.0, 90.0)
+    for frame_id in ('000000', '000001'):
+        write_frame(root, 'training', frame_id, calib, None, points, pose,
+                    labels=_objects(calib, [barrier, beacon], ['barrier', 'road_beacon']),
+                    track_ids=[4, 5])
+    write_sequence(root, 'scene_a', ['000000', '000001'], [0.0, 0.4])
+    write_imageset(root, 'val', ['000000', '000001'])
+    (root / 'sim_config.json').write_text(json.dumps({'seed': 3}))
+    write_prediction_files(pred, {
+        '000000': _objects(calib, [beacon, background], ['road_beacon', 'barrier'], [0.8, 0.3]),
+        '000001': _objects(calib, [barrier, beacon, background],
+                           ['barrier', 'road_beacon', 'barrier'], [0.6, 0.7, 0.25])})
+    return root, pred
+
+
+def test_analyze_detections_cli_end_to_end(tiny_root, tmp_path):
+    from tools.analyze_detections import main
+    root, pred = tiny_root
+    out, png = tmp_path / 'errors.json', tmp_path / 'errors.png'
+    assert main(['--data', str(root), '--pred', str(pred), '--json', str(out), '--png', str(png),
+                 '--no-progress']) == 0
+    report = json.loads(out.read_text())
+    assert (report['seed'], report['split'], report['frames'], report['gt_boxes']) == \
+        (3, 'val', 2, 4)
+    assert report['commit'] and 'cores' in report['machine']
+    assert list(report['matchings']) == ['centre_0.5m', 'iou3d_0.5']
+    for matching in report['matchings'].values():     # result files keep 0.1 mm: both agree
+        recall = matching['recall']
+        assert recall['barrier']['all']['recall']['0.1'] == 0.5
+        assert recall['road_beacon']['all']['recall']['0.5'] == 1.0
+        assert recall['barrier']['by_lidar_points']['5-9']['n'] == 2
+        assert recall['road_beacon']['by_lidar_points']['1-4']['n'] == 2
+        assert recall['barrier/board']['by_occlusion']['1']['n'] == 2
+        assert recall['barrier']['by_range_m']['10-20']['n'] == 2
+        fp = matching['false_positives']['barrier']
+        assert fp['by_category']['background'] == 2
+        # same pose in both frames: the background barrier is at the same place in the world
+        assert matching['persistence']['fp_repeats']['barrier']['0.2'] == {'n': 1,
+                                                                          'repeated': 1.0}
+        assert matching['persistence']['miss_runs']['barrier']['0.1']['miss_runs'] == {'1': 1}
+        tp = matching['tp_errors']['road_beacon']['0.1']
+        assert tp['n'] == 2 and tp['ate_m']['mean'] == pytest.approx(0.0, abs=2e-4)
+    assert png.stat().st_size > 1000
+
+
+def test_analyze_detections_names_a_missing_or_malformed_result_file(tiny_root, tmp_path,
+                                                                     capsys):
+    from tools.analyze_detections import main
+    root, pred = tiny_root
+    args = ['--data', str(root), '--pred', str(pred), '--json', str(tmp_path / 'e.json'),
+            '--no-progress']
+    text = (pred / '000001.txt').read_text()
+    (pred / '000001.txt').write_text(text.replace(' 0.6000\n', '\n', 1))    # 15 columns
+    assert main(args) == 1
+    assert f'{pred / "000001.txt"}:1: 15 columns, expected 16' in capsys.readouterr().err
+    (pred / '000001.txt').unlink()
+    assert main(args) == 1
+    err = capsys.readouterr().err
+    assert str(pred / '000001.txt') in err and '1 of the 2 val frames' in err
+    assert not (tmp_path / 'e.json').exists()
