@@ -22,13 +22,15 @@ model = dict(
     neck=dict(in_channels=[32, 64, 128], out_channels=[64, 64, 64]),
     bbox_head=dict(
         in_channels=192, feat_channels=192,
-        anchor_generator=dict(ranges=[[0, -15.36, ground_z, 46.08, 15.36, ground_z]] * 2)),
+        anchor_generator=dict(ranges=[[0, -15.36, ground_z, 46.08, 15.36, ground_z]]
+                              * len(_base_.anchor_sizes))),
     # 0.16 m pillars space anchors 0.32 m apart (paper 0.24 m): with the 0.5 / 0.35 thresholds
     # 40 % of beacons and 16 % of barriers had no anchor above min_pos_iou (0.12 m: 12 % / 0 %;
     # tuning seed 7, train split), so the small-object thresholds of mvxnet_rzdg.py: 3 % / 0 %
     train_cfg=dict(assigner=[
         dict(type='Max3DIoUAssigner', iou_calculator=dict(type='mmdet3d.BboxOverlapsNearest3D'),
-             pos_iou_thr=0.35, neg_iou_thr=0.2, min_pos_iou=0.2, ignore_iof_thr=-1)] * 2))
+             pos_iou_thr=0.35, neg_iou_thr=0.2, min_pos_iou=0.2, ignore_iof_thr=-1)]
+        * len(_base_.anchor_sizes)))
 
 # the pipelines' range filters follow the smaller grid
 train_pipeline = [dict(step, point_cloud_range=point_cloud_range)
@@ -43,9 +45,12 @@ train_dataloader = dict(batch_size=4, num_workers=2, persistent_workers=True,
 val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
 test_dataloader = val_dataloader
 
-# 1,600 iterations (~45 min at ~1.6 s; paper 80 epochs of batch 48), the same one-cycle AdamW
-# (beta1 0.95 -> 0.85 -> 0.95: see _base_/schedules/pointpillars_rzdg.py)
-max_iters = 1600
+# 2,400 iterations (paper 80 epochs of batch 48), the same one-cycle AdamW (beta1 0.95 -> 0.85
+# -> 0.95: see _base_/schedules/pointpillars_rzdg.py). The learning benchmark's TrainBudgetHook
+# shrinks the whole schedule to what fits its 60 min: 1.6-1.8 s per iteration measured on an
+# idle 2-core machine (tuning seed 7) fit ~2,000, a 3 s/iter machine ~1,150: the recipe uses
+# whatever budget the machine gives instead of leaving a fast machine idle.
+max_iters = 2400
 lr = 1e-3
 param_scheduler = [
     dict(type='CosineAnnealingLR', T_max=max_iters * 0.4, eta_min=lr * 10, begin=0,

@@ -171,8 +171,10 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
     cfg.model.bbox_head.anchor_generator.rotations = rotations
     generator, featmap, _, ranges = build_parts(cfg)
     anchors = generator.grid_anchors([featmap], device='cpu')[0].numpy()
-    barrier_anchors = anchors[..., 1:2, :, :].reshape(-1, 7)        # one size per class
-    anchor = anchors[0, 50, 40, 1, 0].astype(np.float64)     # a barrier anchor at 0 deg
+    # without assign_per_class a barrier may match every anchor size (beacon, short, long)
+    assert not cfg.model.bbox_head.assign_per_class
+    all_anchors = anchors.reshape(-1, 7)
+    anchor = anchors[0, 50, 40, 1, 0].astype(np.float64)     # a short-barrier anchor at 0 deg
     assert anchor[1] > 0 and anchor[6] == 0
     length, width = anchor[3], anchor[4]
     swapped = anchor.copy()
@@ -183,7 +185,7 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
     table = best_anchor_ious(cfg, [_info_with_lidar_and_camera_boxes(boxes, 1)])['barrier']
     inside = boxes[:3]
     assert table[:, 0].tolist() == pytest.approx(inside[:, 3].tolist())   # lengths, x in range
-    expected = _best_nearest_bev_iou(inside, barrier_anchors)
+    expected = _best_nearest_bev_iou(inside, all_anchors)
     assert table[:, 2] == pytest.approx(expected, abs=1e-4)
     assert table[0, 2] == pytest.approx(1.0, abs=1e-4)
     swapped_iou = 1.0 if len(rotations) == 2 else width ** 2 / (2 * length * width - width ** 2)

@@ -40,7 +40,7 @@ def build_parts(cfg):
     head = model.get('bbox_head') or model.pts_bbox_head
     train_cfg = model.get('train_cfg') or {}
     assigners = train_cfg.get('assigner') or train_cfg.get('pts', {}).get('assigner')
-    if not isinstance(assigners, list):     # one assigner for every class
+    if not isinstance(assigners, list):     # one assigner for every anchor range
         assigners = [assigners] * len(head.anchor_generator.ranges)
     voxel = model.data_preprocessor.voxel_layer
     pc_range, size = voxel.point_cloud_range, voxel.voxel_size
@@ -52,13 +52,38 @@ def build_parts(cfg):
     return generator, featmap, assigners, list(head.anchor_generator.ranges)
 
 
+def anchor_slots(cfg, num_classes: int) -> list[list[int]]:
+    """Per class, the anchor ranges (and their assigners) its boxes are matched against: its
+    own with mmdet3d's ``assign_per_class`` (range i is class i), every one without it."""
+    head = cfg.model.get('bbox_head') or cfg.model.pts_bbox_head
+    num_ranges = len(head.anchor_generator.ranges)
+    if head.get('assign_per_class', False):
+        if num_ranges != num_classes:
+            raise ValueError(f'assign_per_class needs one anchor range per class, got '
+                             f'{num_ranges} for {num_classes}')
+        return [[c] for c in range(num_classes)]
+    return [list(range(num_ranges))] * num_classes
+
+
+def class_assigner(assigners: list, slots: list[int]) -> dict:
+    """The thresholds a class's boxes meet: those of its anchor ranges, which must agree."""
+    keys = ('pos_iou_thr', 'neg_iou_thr', 'min_pos_iou')
+    first = assigners[slots[0]]
+    for s in slots[1:]:
+        if any(assigners[s][k] != first[k] for k in keys):
+            raise ValueError('anchor ranges matched against one class have different assigner '
+                             'thresholds; coverage per range is not implemented')
+    return first
+
+
 def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
     """Per class, :func:`summarize` of the split's first ``max_frames`` frames."""
     from rzdg.datasets.readers import CLASSES
     from rzdg.utils.safe_pickle import load_pickle
     infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
     assigners = build_parts(cfg)[2]
-    return {name: summarize(table, assigners[CLASSES.index(name)])
+    slots = anchor_slots(cfg, len(CLASSES))
+    return {name: summarize(table, class_assigner(assigners, slots[CLASSES.index(name)]))
             for name, table in best_anchor_ious(cfg, infos).items()}
 
 
@@ -70,18 +95,20 @@ def best_anchor_ious(cfg, infos) -> dict[str, np.ndarray]:
     from rzdg.datasets.readers import CLASSES
     generator, featmap, assigners, ranges = build_parts(cfg)
     anchors = generator.grid_anchors([featmap], device='cpu')[0]   # (..., ranges * sizes, rots, 7)
-    per_range = anchors.shape[-3] // len(ranges)      # one anchor range per class
+    per_range = anchors.shape[-3] // len(ranges)
+    slots = anchor_slots(cfg, len(CLASSES))
     out = {}
     for c, name in enumerate(CLASSES):
-        cls_anchors = anchors[..., c * per_range:(c + 1) * per_range, :, :].reshape(-1, 7)
-        calc = TASK_UTILS.build(assigners[c]['iou_calculator'])
+        cls_anchors = torch.cat([anchors[..., s * per_range:(s + 1) * per_range, :, :]
+                                 .reshape(-1, 7) for s in slots[c]])
+        calc = TASK_UTILS.build(assigners[slots[c][0]]['iou_calculator'])
         rows = []
         for info in infos:
             boxes = lidar_gt_boxes(info, c)
             if not boxes:
                 continue
             boxes = torch.tensor(boxes, dtype=torch.float32)
-            lo, hi = ranges[c][:2], ranges[c][3:5]     # LiDAR x, y
+            lo, hi = ranges[slots[c][0]][:2], ranges[slots[c][0]][3:5]     # LiDAR x, y
             inside = ((boxes[:, 0] >= lo[0]) & (boxes[:, 0] < hi[0]) &
                       (boxes[:, 1] >= lo[1]) & (boxes[:, 1] < hi[1]))
             boxes = boxes[inside]
