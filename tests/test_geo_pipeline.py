@@ -185,7 +185,8 @@ def test_frames_without_boxes(dataset, tmp_path):
 
 # ------------------------------------------------------------------ zones / GeoJSON / noise
 def _pred(scene, lat, lon, tid, cls='barrier'):
-    return GeoPrediction(scene, tid, cls, lat, lon, None, 1.0, 3, 0.1, '0', '1', 5.0)
+    return GeoPrediction(scene, tid, cls, lat, lon, None, 1.0, 3, 0.1, '0', '1', 5.0, 1.0, 1.0,
+                         1.0, 3)
 
 
 def test_zones_follow_the_layout_not_the_convex_hull():

@@ -27,3 +27,17 @@ fusion = dict(method='robust', sigma0_m=0.1, sigma_per_m=0.035, robust_c=4.0, mi
 transform = dict(method='exact', tracking_frame='world')
 # GNSS/INS headings smoothed with this yaw-acceleration noise (rad^2/s^3, rzdg/geo/poses.py)
 headings = dict(smooth_q=0.003)
+# Track confidence (rzdg/geo/confidence.py): mean detection score x visibility (frames detected /
+# frames the fused position was in the detector's view) x consistency (1 / reduced chi-square of
+# the per-frame positions in the fusion's noise model, widened by the class's size), each to its
+# weight. Objects below their class's min_confidence are neither published nor evaluated: the
+# tracker keeps weak detections (recall), the evidence confirms objects (precision).
+confidence = dict(
+    # the detector's evaluated range, LiDAR frame: the CPU PointPillars' point_cloud_range
+    # (configs/pointpillars_rzdg_sim_cpu.py), within the camera's 90-degree HFOV, where its
+    # training labels are (RZDG-Sim labels only objects in the camera's view)
+    fov=dict(x_min_m=0.0, x_max_m=46.08, y_max_abs_m=15.36, hfov_deg=90.0),
+    # how far one object's box centres may spread besides the noise model (partial views)
+    size_m=dict(road_beacon=0.3, barrier=1.0),
+    weights=dict(score=1.0, visibility=1.0, consistency=1.0),
+    min_confidence=dict(road_beacon=0.25, barrier=0.25))

@@ -22,3 +22,5 @@ merge = None
 fusion = dict(method='lf')
 transform = dict(method='paper', tracking_frame='sensor')
 headings = dict(smooth_q=0.0)
+# the paper publishes every confirmed track: confidences are reported, nothing is dropped
+confidence = dict(min_confidence=None)

@@ -1,5 +1,6 @@
-"""The geo-localization config: sections ``tracker``, ``merge``, ``fusion``, ``transform`` and
-``headings`` of ``configs/geoloc/*.py``, the one home of every geo-localization setting.
+"""The geo-localization config: sections ``tracker``, ``merge``, ``fusion``, ``transform``,
+``headings`` and ``confidence`` of ``configs/geoloc/*.py``, the one home of every
+geo-localization setting.
 
 Plain Python files: read with ``runpy`` (no OpenMMLab needed), or with mmengine's ``Config`` when
 they inherit (``_base_``, as ``paper.py`` does).
@@ -10,10 +11,16 @@ import copy
 import runpy
 from pathlib import Path
 
+from rzdg.benchmark.learning import TUNING_SEEDS
+
+# The seed whose data (RZDG-Sim and the shipped detector's predictions on it) chose the geo
+# settings tuned on a detector's output, the confidence thresholds and weights: a tuning seed,
+# never an evaluation one.
+GEO_TUNING_SEED = TUNING_SEEDS[1]
 CONFIG_DIR = Path(__file__).resolve().parents[2] / 'configs' / 'geoloc'
 DEFAULT_CONFIG = CONFIG_DIR / 'default.py'
 PAPER_CONFIG = CONFIG_DIR / 'paper.py'
-SECTIONS = ('tracker', 'merge', 'fusion', 'transform', 'headings')
+SECTIONS = ('tracker', 'merge', 'fusion', 'transform', 'headings', 'confidence')
 FRAMES = ('sensor', 'world')
 
 
@@ -57,3 +64,9 @@ def fusion_params(cfg: dict):
     """The config's :class:`~rzdg.geo.fusion.FusionParams` (its ``fusion`` less ``method``)."""
     from rzdg.geo.fusion import FusionParams
     return FusionParams(**{k: v for k, v in cfg['fusion'].items() if k != 'method'})
+
+
+def confidence_params(cfg: dict):
+    """The config's :class:`~rzdg.geo.confidence.ConfidenceParams` (its ``confidence``)."""
+    from rzdg.geo.confidence import ConfidenceParams
+    return ConfidenceParams.from_dict(cfg['confidence'])

@@ -1,5 +1,6 @@
 """The RZDG geo-localization pipeline: per-frame 3D boxes -> tracker -> one fused position per
-tracklet -> WGS84 -> evaluation against surveyed objects.
+tracklet -> confidence (objects confirmed by evidence) -> WGS84 -> evaluation against surveyed
+objects.
 
 :func:`run_geoloc` is the whole thing (``tools/geoloc.py``, ``RZDGGeoMetric`` and
 ``make demo`` call it); :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, noise by
@@ -17,9 +18,11 @@ import numpy as np
 
 from rzdg.datasets.readers import RZDGRoot
 from rzdg.datasets.scenes import SceneData, read_scene, scene_key_frames
-from rzdg.geo.config import fusion_params, load_geoloc_config
+from rzdg.geo.confidence import combine, confirmed, consistency, in_fov, visibility_ratio
+from rzdg.geo.config import confidence_params, fusion_params, load_geoloc_config
 from rzdg.geo.exact import SceneFrame
-from rzdg.geo.fusion import FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet, observation_enu
+from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet,
+                             observation_enu, observation_sigma_m)
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
 from rzdg.geo.poses import smooth_poses
@@ -32,7 +35,8 @@ logger = logging.getLogger(__name__)
 
 @dataclass
 class GeoPrediction:
-    """One localized object (a fused tracklet)."""
+    """One localized object (a fused tracklet); ``confidence`` and its terms
+    ``visibility`` / ``consistency`` (over ``visible_frames``) from :mod:`rzdg.geo.confidence`."""
 
     scene: str
     track_id: int
@@ -46,6 +50,10 @@ class GeoPrediction:
     first_frame: str
     last_frame: str
     min_range_m: float
+    confidence: float
+    visibility: float
+    consistency: float
+    visible_frames: int
     matched_gt_id: int | None = None
     error_m: float | None = None
 
@@ -55,6 +63,8 @@ class GeoPrediction:
                 'score': round(self.score, 4), 'num_observations': self.num_observations,
                 'sigma_m': round(self.sigma_m, 4), 'first_frame': self.first_frame,
                 'last_frame': self.last_frame, 'min_range_m': round(self.min_range_m, 2),
+                'confidence': round(self.confidence, 4), 'visibility': round(self.visibility, 4),
+                'consistency': round(self.consistency, 4), 'visible_frames': self.visible_frames,
                 'matched_gt_id': self.matched_gt_id,
                 'error_m': None if self.error_m is None else round(self.error_m, 4)}
 
@@ -111,9 +121,12 @@ def _scene_boxes(scene: SceneData, geo: SceneFrame, world: bool):
     return frame_idx, cam[:, :3], boxes, ranges
 
 
-def localize_scene(scene: SceneData, config: dict | None = None) -> list[GeoPrediction]:
-    """Track a scene's boxes, fuse every tracklet and place it in WGS84, as the geo config
-    (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says."""
+def localize_scene(scene: SceneData, config: dict | None = None,
+                   confirm: bool = True) -> list[GeoPrediction]:
+    """Track a scene's boxes, fuse every tracklet, weigh its evidence and place it in WGS84, as
+    the geo config (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says.
+    ``confirm``: drop the objects below the config's ``confidence.min_confidence`` (False:
+    keep all, e.g. to sweep that threshold)."""
     config = load_geoloc_config(config)
     fusion, transform = config['fusion']['method'], config['transform']['method']
     frame = config['transform']['tracking_frame']
@@ -148,16 +161,25 @@ def localize_scene(scene: SceneData, config: dict | None = None) -> list[GeoPred
     merge = MergeParams.from_dict(config['merge'])
     if merge is not None:
         tracklets, fused = merge_tracklets(tracklets, fused, fuse, merge, len(scene.frames))
-    lat, lon, alt = geo.to_wgs84(np.array([p for p, _ in fused]))
+    positions = np.array([p for p, _ in fused])
+    evidence = confidence_params(config)
+    visible = in_fov(geo.lidar_to_enu, positions, evidence.fov)
+    lat, lon, alt = geo.to_wgs84(positions)
     out = []
-    for t, (_, sigma), la, lo, h in zip(tracklets, fused, lat, lon, alt):
+    for k, (t, (pos, sigma), la, lo, h) in enumerate(zip(tracklets, fused, lat, lon, alt)):
         fidx = frame_idx[t.det_ids]
+        terms = dict(score=float(np.mean(t.scores)))
+        terms['visibility'], num_visible = visibility_ratio(fidx, visible[:, k])
+        terms['consistency'] = consistency(
+            obs.enu[t.det_ids], pos, observation_sigma_m(ranges[t.det_ids], params),
+            evidence.class_value(evidence.size_m, t.cls, 'size_m'))
         out.append(GeoPrediction(
             scene.scene, int(t.track_id), t.cls, float(la), float(lo),
-            None if transform != 'exact' else float(h), float(np.mean(t.scores)), len(t),
+            None if transform != 'exact' else float(h), terms['score'], len(t),
             sigma, scene.frames[fidx[0]].frame_id, scene.frames[fidx[-1]].frame_id,
-            float(ranges[t.det_ids].min())))
-    return out
+            float(ranges[t.det_ids].min()), combine(terms, evidence.weights),
+            terms['visibility'], terms['consistency'], num_visible))
+    return confirmed(out, evidence) if confirm else out
 
 
 # ---------------------------------------------------------------- evaluation
@@ -195,7 +217,9 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
     path) and ``heading_q`` (:mod:`rzdg.geo.poses`; 0: raw, as the paper) override it.
     Writes ``out`` (JSON), ``geojson`` and ``plot`` (PNG) atomically when given and returns
     the results dict (``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
-    ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects``, ...).
+    ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects`` (each with
+    its confidence), ``num_unconfirmed`` (objects below ``min_confidence``, neither published
+    nor evaluated), ...).
     """
     from tqdm import tqdm
 
@@ -219,7 +243,8 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
     if not scenes:
         logger.warning('no key frames with %s in split %r of %s',
                        'labels' if boxes == 'gt' else 'predictions', split, root)
-    predictions, ground_truth, trajectories, num_frames = {}, {}, {}, 0
+    evidence = confidence_params(cfg)
+    predictions, ground_truth, trajectories, num_frames, num_unconfirmed = {}, {}, {}, 0, 0
     for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
                                  disable=not progress):
         data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
@@ -227,7 +252,9 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
         for note in data_scene.notes:
             logger.info(note)
         num_frames += len(frame_ids)
-        predictions[scene] = localize_scene(data_scene, cfg)
+        candidates = localize_scene(data_scene, cfg, confirm=False)
+        predictions[scene] = confirmed(candidates, evidence)
+        num_unconfirmed += len(candidates) - len(predictions[scene])
         ground_truth[scene] = data_scene.gt
         trajectories[scene] = np.array([[f.pose.lat_deg, f.pose.lon_deg]
                                         for f in data_scene.frames])
@@ -236,6 +263,7 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
     results.update(
         num_scenes=len(scenes), num_evaluated_scenes=len(results['per_scene']),
         num_frames=num_frames, num_predictions=len(all_preds),
+        num_unconfirmed=num_unconfirmed, min_confidence=evidence.min_confidence,
         num_gt=sum(len(g) for g in ground_truth.values() if g is not None),
         settings=dict(data=str(root), split=split, boxes=boxes,
                       pred_dir=None if pred_dir is None else str(pred_dir),
