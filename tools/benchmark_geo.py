@@ -17,9 +17,17 @@ the noise is added when loading) or from :mod:`rzdg.sim.synth` (``--source synth
 with ``--seed`` (default 1000, not a seed the defaults were tuned on: the scenes are unseen),
 or from an existing dataset (``--data ROOT --split val``, its own poses).
 
+3. ``--sweep-confidence``: on an existing dataset and a detector's predictions, P / R / F1 per
+   class against the minimum track confidence (rzdg/geo/confidence.py) of the geo config, the
+   best threshold per class, as JSON (``--json``) and a PNG curve (``--png``); run it on a
+   tuning seed's data (``rzdg.geo.config.GEO_TUNING_SEED``) to choose
+   ``confidence.min_confidence`` in configs/geoloc/default.py.
+
     python tools/benchmark_geo.py [--source sim|synth] [--regime sim|real|both] [--scenes 8]
         [--seed 1000] [--data ROOT --split val] [--json out.json]
         [--speed-only] [--speed-json benchmarks/results/geo_speed.json]
+    python tools/benchmark_geo.py --data ROOT [--split val] --pred DIR --sweep-confidence
+        [--config configs/geoloc/default.py] --json sweep.json --png sweep.png
 """
 from __future__ import annotations
 
@@ -30,6 +38,8 @@ for _var in ('OMP_NUM_THREADS', 'OPENBLAS_NUM_THREADS', 'MKL_NUM_THREADS'):
 
 import argparse  # noqa: E402
 import importlib.util  # noqa: E402
+import json  # noqa: E402
+import shlex  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
@@ -43,7 +53,9 @@ from rzdg.datasets.readers import RZDGRoot  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
 from rzdg.geo.exact import SceneFrame  # noqa: E402
-from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config  # noqa: E402
+from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
+from rzdg.geo.config import (DEFAULT_CONFIG, GEO_TUNING_SEED, PAPER_CONFIG,  # noqa: E402
+                             load_geoloc_config)
 from rzdg.datasets.scenes import scene_key_frames  # noqa: E402
 from rzdg.geo.pipeline import _scene_boxes, evaluate, load_scene, localize_scene  # noqa: E402
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
@@ -94,10 +106,52 @@ def sim_dataset(folder, regime: str, scenes: int, seed: int) -> Path:
     return root
 
 
-def load_all(root, split: str, noise, heading_q: float = 0.0) -> list:
+def load_all(root, split: str, noise, heading_q: float = 0.0, pred_dir=None) -> list:
+    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files."""
     data = RZDGRoot(root)
-    return [load_scene(data, s, f, noise=noise, heading_q=heading_q)
-            for s, f in scene_key_frames(data, split).items()]
+    return [load_scene(data, s, f, pred_dir, noise=noise, heading_q=heading_q)
+            for s, f in scene_key_frames(data, split, pred_dir).items()]
+
+
+def data_seed(root) -> int | None:
+    """The seed RZDG-Sim generated ``root`` with (its ``sim_config.json``), if recorded."""
+    path = Path(root) / 'sim_config.json'
+    return json.loads(path.read_text()).get('seed') if path.is_file() else None
+
+
+def confidence_sweep(args, argv: list) -> dict:
+    """Section 3 of the module doc: the sweep of ``confidence.min_confidence`` (``argv``: the
+    command line, recorded with the numbers)."""
+    from rzdg.geo.sweep import plot_sweep, sweep_min_confidence
+    cfg = load_geoloc_config(args.config)
+    scenes = load_all(args.data, args.split, None, cfg['headings']['smooth_q'], args.pred)
+    candidates = {s.scene: localize_scene(s, cfg, confirm=False) for s in scenes}
+    thresholds = np.round(np.arange(0.0, 1.0 + 1e-9, args.sweep_step), 6)
+    sweep = sweep_min_confidence(candidates, {s.scene: s.gt for s in scenes}, thresholds)
+    seed = data_seed(args.data)
+    report = dict(
+        command='python tools/benchmark_geo.py ' + shlex.join(argv),
+        data=str(args.data), split=args.split, pred_dir=args.pred, config=str(args.config),
+        data_seed=seed, geo_tuning_seed=GEO_TUNING_SEED, tuned_on_tuning_seed=seed in TUNING_SEEDS,
+        configured_min_confidence=cfg['confidence']['min_confidence'],
+        num_candidates=sum(len(p) for p in candidates.values()), commit=git_commit(REPO),
+        **sweep)
+    if seed not in TUNING_SEEDS:
+        print(f'warning: {args.data} is seed {seed}, not a tuning seed {TUNING_SEEDS}: '
+              'thresholds chosen here are tuned on evaluation data', file=sys.stderr)
+    print(f"{'min_conf':>8s} " + ' '.join(f'{c + " P/R/F1":>24s}' for c in sweep['best']))
+    for row in sweep['rows']:
+        print(f"{row['min_confidence']:8.2f} " + ' '.join(
+            f"{m['precision']:7.3f} {m['recall']:7.3f} {m['f1']:7.3f}"
+            for m in row['per_class'].values()))
+    for cls, b in sweep['best'].items():
+        print(f"best {cls}: min_confidence {b['min_confidence']:.2f}: P {b['precision']:.3f} "
+              f"R {b['recall']:.3f} F1 {b['f1']:.3f} (TP {b['tp']}, FP {b['fp']}, FN {b['fn']})")
+    if args.json:
+        atomic_dump_json(args.json, report)
+    if args.png:
+        plot_sweep(args.png, sweep, title=f'{args.data} [{args.split}], seed {seed}')
+    return report
 
 
 def score(scenes, config: dict, threshold_m=1.0) -> dict:
@@ -201,9 +255,25 @@ def main(argv=None):
     parser.add_argument('--speed-scenes', type=int, default=4)
     parser.add_argument('--repeats', type=int, default=5, help='timed passes (best is kept)')
     parser.add_argument('--json', help='write all numbers here')
+    parser.add_argument('--pred', metavar='DIR',
+                        help="with --data: a detector's per-frame predictions DIR/<frame>.txt")
+    parser.add_argument('--sweep-confidence', action='store_true',
+                        help='sweep the minimum track confidence on --data (and --pred; '
+                             'else its labels): P / R / F1 per class, best threshold')
+    parser.add_argument('--config', default=str(DEFAULT_CONFIG),
+                        help='geo config of the confidence sweep')
+    parser.add_argument('--sweep-step', type=float, default=0.02,
+                        help='threshold step of the sweep, from 0 to 1')
+    parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
     parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
                                              '(e.g. benchmarks/results/geo_speed.json)')
     args = parser.parse_args(argv)
+    if args.sweep_confidence:
+        if not args.data:
+            parser.error('--sweep-confidence needs --data (and usually --pred)')
+        return confidence_sweep(args, sys.argv[1:] if argv is None else list(argv))
+    if args.pred or args.png:
+        parser.error('--pred and --png go with --sweep-confidence')
     source = args.source
     if source is None:
         source = 'sim' if importlib.util.find_spec('rzdg.sim') is not None else 'synth'
