@@ -1,11 +1,33 @@
 """``make demo`` end to end on a tiny drive: the committed CPU PointPillars loads through the
-safe checkpoint path, detects on fresh sim frames, and its predictions are geo-localized."""
+safe checkpoint path, detects on sim frames of a seed it was not trained on, and its
+predictions are geo-localized."""
 import json
 from pathlib import Path
 
+import pytest
+
+from rzdg.benchmark.learning import TUNING_SEEDS
 from tools import demo
 
 CKPT = Path(demo.DEMO_CHECKPOINT)
+REPO = Path(__file__).resolve().parents[1]
+
+
+def test_demo_seed_is_no_shipped_models_training_seed():
+    records = sorted((REPO / 'checkpoints').glob('*.json'))
+    assert records
+    seeds = [demo.training_seed(r) for r in records]       # CKPT.json of each release
+    assert None not in seeds and 2026 in seeds
+    assert demo.DEMO_SEED not in set(seeds) | set(TUNING_SEEDS)
+    assert demo.parse_args([]).seed == demo.DEMO_SEED          # the shipped detector accepts it
+
+
+def test_demo_refuses_the_detectors_training_seed(capsys):
+    seed = demo.training_seed(CKPT)
+    with pytest.raises(SystemExit):
+        demo.parse_args(['--seed', str(seed)])
+    assert f'--seed {seed} is the training seed' in capsys.readouterr().err
+    assert demo.parse_args(['--seed', str(seed), '--no-detector']).checkpoint is None
 
 
 def test_demo_checkpoint_is_small_weights_only_and_documented():

@@ -1,12 +1,15 @@
 """The main job on built-in data (``make demo``): synthetic roadwork zones -> detection ->
 geo-localization.
 
-    python tools/demo.py [--out work_dirs/demo] [--scenes 3] [--frames 80] [--seed 2026]
+    python tools/demo.py [--out work_dirs/demo] [--scenes 3] [--frames 80] [--seed 2027]
         [--config CONFIG --checkpoint CKPT | --no-detector]
 
 1. RZDG-Sim writes a small dataset (a 64-beam LiDAR as the CPU detector was trained on, a
    small camera, full-size roadwork zones) to ``OUT/data``, with the paper's GNSS/INS noise
-   (20 mm, 2 deg heading).
+   (20 mm, 2 deg heading).  Layouts are keyed by seed and scene index, so the demo's seed
+   (:data:`DEMO_SEED`) is none a shipped model trained on (their records in checkpoints/*.json
+   name it) nor a tuning seed: the detector rows are measured on layouts it never saw, and
+   the demo refuses a checkpoint's own training seed.
 2. The detector (default: the committed CPU PointPillars, checkpoints/, trained by
    tools/benchmark_learning.py) runs on it through tools/test.py.
 3. The tracker-based geo-localization runs with the ground-truth boxes, with simulated
@@ -23,6 +26,8 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+import json  # noqa: E402
+
 from rzdg.geo.config import load_geoloc_config  # noqa: E402
 from rzdg.geo.pipeline import run_geoloc  # noqa: E402
 from rzdg.sim import generate_dataset  # noqa: E402
@@ -31,6 +36,9 @@ from rzdg.utils.io import atomic_dump_json  # noqa: E402
 REPO = Path(__file__).resolve().parents[1]
 DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu.py')
 DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
+# not the shipped detector's training seed (2026, its record's ``seed``), not a tuning seed
+# (rzdg.benchmark.learning.TUNING_SEEDS): drives no shipped model or setting has seen
+DEMO_SEED = 2027
 DEMO_LIDAR = dict(lidar_beams=64, lidar_columns=1024)   # the detector's training LiDAR
 DEFAULT = load_geoloc_config()     # configs/geoloc/default.py
 FUSIONS = ('lf', 'wa', DEFAULT['fusion']['method'])
@@ -43,7 +51,8 @@ def parse_args(argv=None):
     p.add_argument('--out', default='work_dirs/demo')
     p.add_argument('--scenes', type=int, default=3)
     p.add_argument('--frames', type=int, default=80, help='frames per scene (10 Hz)')
-    p.add_argument('--seed', type=int, default=2026)
+    p.add_argument('--seed', type=int, default=DEMO_SEED,
+                   help="drive layouts' seed; not the detector's training seed")
     p.add_argument('--config', default=DEMO_CONFIG, help='detector config of --checkpoint')
     p.add_argument('--checkpoint', default=DEMO_CHECKPOINT,
                    help='trained detector: run it and geo-localize its output')
@@ -53,7 +62,30 @@ def parse_args(argv=None):
         args.checkpoint = None
     elif not Path(args.checkpoint).is_file():
         p.error(f'--checkpoint {args.checkpoint}: file not found (or pass --no-detector)')
+    else:
+        seed = training_seed(args.checkpoint)
+        if seed is None:
+            print(f'warning: {args.checkpoint} has no release record with its training seed '
+                  f'(CKPT.json, tools/publish_model.py --record): the demo cannot tell whether '
+                  f'--seed {args.seed} drives were in its training data', file=sys.stderr)
+        elif seed == args.seed:
+            p.error(f'--seed {args.seed} is the training seed of {args.checkpoint} (its record '
+                    f'{Path(args.checkpoint).with_suffix(".json")}): the detector would be '
+                    f'measured on the layouts it was trained on; use another seed (default '
+                    f'{DEMO_SEED}) or --no-detector')
     return args
+
+
+def training_seed(checkpoint) -> int | None:
+    """The seed of the data a released checkpoint was trained on: ``seed`` of its release
+    record ``CKPT.json`` (tools/publish_model.py --record), None without a record."""
+    record = Path(checkpoint).with_suffix('.json')
+    if not record.is_file():
+        return None
+    seed = json.loads(record.read_text()).get('seed')
+    if seed is None:
+        raise ValueError(f'{record}: release record without the training seed ("seed")')
+    return int(seed)
 
 
 def make_data(out: Path, args) -> Path:
