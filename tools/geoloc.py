@@ -81,7 +81,8 @@ def format_table(results) -> str:
              _row('all', results)]
     lines += [_row(cls, r) for cls, r in results['per_class'].items()]
     lines += [_row(f'scene {scene}', r) for scene, r in results['per_scene'].items()]
-    lines.append(f"{results['num_predictions']} predictions, {results['num_gt']} ground-truth "
+    lines.append(f"{results['num_predictions']} predictions ({results['num_unconfirmed']} more "
+                 f"below their class's min_confidence dropped), {results['num_gt']} ground-truth "
                  f"objects, {results['num_frames']} key frames in {results['num_scenes']} "
                  f"scenes ({results['num_evaluated_scenes']} with geo ground truth)")
     return '\n'.join(lines)

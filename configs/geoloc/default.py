@@ -40,4 +40,11 @@ confidence = dict(
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
     weights=dict(score=1.0, visibility=1.0, consistency=1.0),
+    # 0.25 = a track at even odds (mean score 0.5) seen in half the frames it was in view.
+    # Not yet tuned on a detector's output: on synthetic drives (rzdg.sim.synth, synthetic
+    # seeds 7 and 11, 6 scenes, 10 and 2.5 Hz key frames, `detector+sim_pose` noise on the
+    # labels plus 6 persistent false positives per scene at scores 0.2-0.4, detected in 25-60 %
+    # of the frames they are in view) F1 per class peaks at 0.2-0.35 (beacon 0.96-1.00, barrier
+    # 0.95-0.99; 0.80-0.91 unfiltered) and is within 0.02 of its peak at 0.25. To be chosen on
+    # GEO_TUNING_SEED's data with `tools/benchmark_geo.py --sweep-confidence`.
     min_confidence=dict(road_beacon=0.25, barrier=0.25))
