@@ -40,11 +40,18 @@ confidence = dict(
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
     weights=dict(score=1.0, visibility=1.0, consistency=1.0),
-    # 0.25 = a track at even odds (mean score 0.5) seen in half the frames it was in view.
-    # Not yet tuned on a detector's output: on synthetic drives (rzdg.sim.synth, synthetic
-    # seeds 7 and 11, 6 scenes, 10 and 2.5 Hz key frames, `detector+sim_pose` noise on the
-    # labels plus 6 persistent false positives per scene at scores 0.2-0.4, detected in 25-60 %
-    # of the frames they are in view) F1 per class peaks at 0.2-0.35 (beacon 0.96-1.00, barrier
-    # 0.95-0.99; 0.80-0.91 unfiltered) and is within 0.02 of its peak at 0.25. To be chosen on
-    # GEO_TUNING_SEED's data with `tools/benchmark_geo.py --sweep-confidence`.
-    min_confidence=dict(road_beacon=0.25, barrier=0.25))
+    # Chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim, val split: 4 scenes, 100
+    # key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped CPU PointPillars'
+    # predictions (test config as shipped, nms_pre 100), the lowest threshold of each class's
+    # highest F1 @ 1 m:
+    #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
+    #       --pred work_dirs/tuning/pp_shipped/nms_pre100/predictions --sweep-confidence \
+    #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
+    #       --png benchmarks/results/geo_confidence_sweep_seed7.png
+    # road_beacon 0.32: F1 0.907 (P 0.978, R 0.846) against 0.726 unfiltered (0.896-0.907 over
+    # 0.30-0.36); barrier 0.26: F1 0.400 (P 0.650, R 0.289) against 0.208 unfiltered, a narrow
+    # peak (0.384 at 0.24, 0.345 at 0.28) on 45 barriers that the detector finds poorly (recall
+    # 0.58 unfiltered). Overall F1 0.704 (P 0.877, R 0.588) against 0.380 (P 0.256, R 0.732);
+    # 212 of 277 objects dropped. On synthetic drives (detector noise plus persistent weak false
+    # positives) F1 peaks at 0.2-0.35 for both classes.
+    min_confidence=dict(road_beacon=0.32, barrier=0.26))
