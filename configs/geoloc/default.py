@@ -27,3 +27,31 @@ fusion = dict(method='robust', sigma0_m=0.1, sigma_per_m=0.035, robust_c=4.0, mi
 transform = dict(method='exact', tracking_frame='world')
 # GNSS/INS headings smoothed with this yaw-acceleration noise (rad^2/s^3, rzdg/geo/poses.py)
 headings = dict(smooth_q=0.003)
+# Track confidence (rzdg/geo/confidence.py): mean detection score x visibility (frames detected /
+# frames the fused position was in the detector's view) x consistency (1 / reduced chi-square of
+# the per-frame positions in the fusion's noise model, widened by the class's size), each to its
+# weight. Objects below their class's min_confidence are neither published nor evaluated: the
+# tracker keeps weak detections (recall), the evidence confirms objects (precision).
+confidence = dict(
+    # the detector's evaluated range, LiDAR frame: the CPU PointPillars' point_cloud_range
+    # (configs/pointpillars_rzdg_sim_cpu.py), within the camera's 90-degree HFOV, where its
+    # training labels are (RZDG-Sim labels only objects in the camera's view)
+    fov=dict(x_min_m=0.0, x_max_m=46.08, y_max_abs_m=15.36, hfov_deg=90.0),
+    # how far one object's box centres may spread besides the noise model (partial views)
+    size_m=dict(road_beacon=0.3, barrier=1.0),
+    weights=dict(score=1.0, visibility=1.0, consistency=1.0),
+    # Chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim, val split: 4 scenes, 100
+    # key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped CPU PointPillars'
+    # predictions (test config as shipped, nms_pre 100), the lowest threshold of each class's
+    # highest F1 @ 1 m:
+    #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
+    #       --pred work_dirs/tuning/pp_shipped/nms_pre100/predictions --sweep-confidence \
+    #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
+    #       --png benchmarks/results/geo_confidence_sweep_seed7.png
+    # road_beacon 0.32: F1 0.907 (P 0.978, R 0.846) against 0.726 unfiltered (0.896-0.907 over
+    # 0.30-0.36); barrier 0.26: F1 0.400 (P 0.650, R 0.289) against 0.208 unfiltered, a narrow
+    # peak (0.384 at 0.24, 0.345 at 0.28) on 45 barriers that the detector finds poorly (recall
+    # 0.58 unfiltered). Overall F1 0.704 (P 0.877, R 0.588) against 0.380 (P 0.256, R 0.732);
+    # 212 of 277 objects dropped. On synthetic drives (detector noise plus persistent weak false
+    # positives) F1 peaks at 0.2-0.35 for both classes.
+    min_confidence=dict(road_beacon=0.32, barrier=0.26))
