@@ -42,16 +42,17 @@ confidence = dict(
     weights=dict(score=1.0, visibility=1.0, consistency=1.0),
     # Chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim, val split: 4 scenes, 100
     # key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped CPU PointPillars'
-    # predictions (test config as shipped, nms_pre 100), the lowest threshold of each class's
-    # highest F1 @ 1 m:
+    # predictions (the 1,757-iteration detector of benchmarks/results/learning.json), the lowest
+    # threshold of each class's highest F1 @ 1 m:
+    #   python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
+    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_new \
+    #       --data-root work_dirs/tuning/seed7
     #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
-    #       --pred work_dirs/tuning/pp_shipped/nms_pre100/predictions --sweep-confidence \
+    #       --pred work_dirs/tuning/pp_new/predictions --sweep-confidence \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
-    # road_beacon 0.32: F1 0.907 (P 0.978, R 0.846) against 0.726 unfiltered (0.896-0.907 over
-    # 0.30-0.36); barrier 0.26: F1 0.400 (P 0.650, R 0.289) against 0.208 unfiltered, a narrow
-    # peak (0.384 at 0.24, 0.345 at 0.28) on 45 barriers that the detector finds poorly (recall
-    # 0.58 unfiltered). Overall F1 0.704 (P 0.877, R 0.588) against 0.380 (P 0.256, R 0.732);
-    # 212 of 277 objects dropped. On synthetic drives (detector noise plus persistent weak false
-    # positives) F1 peaks at 0.2-0.35 for both classes.
-    min_confidence=dict(road_beacon=0.32, barrier=0.26))
+    # road_beacon 0.30: F1 0.907 (P 0.978, R 0.846) against 0.763 unfiltered; barrier 0.30:
+    # F1 0.537 (P 0.818, R 0.400) against 0.234 unfiltered (0.500 over 0.20-0.24; the detector
+    # finds 60 % of these barriers at all). A tracker score_thr of 0.15 or 0.1 instead of 0.2
+    # gave no better F1 for either class (0.515 / 0.907 at best).
+    min_confidence=dict(road_beacon=0.30, barrier=0.30))
