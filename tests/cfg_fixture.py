@@ -122,7 +122,8 @@ def set_bn_momentum(model_cfg, momentum: float):
     for key, bn_type in _DEFAULT_BN.items():
         node = model_cfg.get(key)
         if node is not None and 'norm_cfg' not in node and node.get('type') in (
-                'PillarFeatureNet', 'SECOND', 'SECONDFPN', 'DynamicVFE'):
+                'PillarFeatureNet', 'FlatBNPillarFeatureNet', 'SECOND', 'SECONDFPN',
+                'DynamicVFE'):
             node['norm_cfg'] = dict(type=bn_type, eps=1e-3, momentum=momentum)
     for node in walk_config(model_cfg):
         if node.get('type') in ('BN', 'BN1d', 'BN2d', 'SyncBN'):

@@ -30,11 +30,14 @@ def overfit_fixture(root: Path) -> Path:
 
 def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce=None,
                 bn_momentum: float | None = 0.1, lr: float | None = None,
-                train: bool = True, decay_at: float | None = None) -> dict:
+                train: bool = True, decay_at: float | None = None, cosine: bool = False,
+                train_ann_file: str | None = None) -> dict:
     """Train ``config`` (``reduce(cfg)`` applied) on the fixture's train frames, then test on
     the same frames; returns tools/test.py's metrics plus ``train_s``. ``train=False`` tests
     the checkpoint an earlier run left in ``work_dir`` on ``root``. The learning rate is constant,
-    or drops 10x at ``decay_at`` (a fraction of ``iterations``)."""
+    drops 10x at ``decay_at`` (a fraction of ``iterations``) or, with ``cosine``, anneals to
+    zero. ``train_ann_file`` trains on other infos of the same frames (a broken convention)
+    while the evaluation keeps the true labels."""
     from tools.test import build_config as test_config, parse_args as test_args, run_test
     from tools.train import build_config, parse_args
 
@@ -44,6 +47,9 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
             step = round(decay_at * iterations)
             cfg.param_scheduler = [dict(type='MultiStepLR', milestones=[step], gamma=0.1,
                                         by_epoch=False, begin=0, end=iterations)]
+        elif cosine:
+            cfg.param_scheduler = [dict(type='CosineAnnealingLR', T_max=iterations - 1,
+                                        eta_min=0.0, by_epoch=False, begin=0, end=iterations)]
         if reduce is not None:
             reduce(cfg)
         if lr is not None:
@@ -53,6 +59,8 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
     train_s = 0.0
     if train:
         cfg = prepare(build_config(parse_args([config, '--work-dir', str(work_dir / 'train')])))
+        if train_ann_file is not None:
+            innermost(cfg.train_dataloader.dataset).ann_file = train_ann_file
         start = time.perf_counter()
         Runner.from_cfg(cfg).train()
         train_s = time.perf_counter() - start
@@ -61,6 +69,29 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
                                           str(work_dir / ('test' if train else 'retest'))])))
     metrics = run_test(tcfg)
     return dict(metrics, train_s=train_s)
+
+
+def innermost(dataset_cfg):
+    """The dataset inside RepeatDataset / CBGS wrappers."""
+    while 'dataset' in dataset_cfg:
+        dataset_cfg = dataset_cfg['dataset']
+    return dataset_cfg
+
+
+def write_swapped_length_width(root: Path, split: str = 'train') -> str:
+    """A copy of the split's infos with l and w of every LiDAR box (``bbox_3d_lidar``, the
+    boxes a LiDAR detector trains on) swapped; returns its file name under ``root``."""
+    from rzdg.utils.io import atomic_dump_pickle
+    from rzdg.utils.safe_pickle import load_pickle
+    infos = load_pickle(Path(root) / f'rzdg_infos_{split}.pkl')
+    for info in infos['data_list']:
+        for inst in info['instances']:
+            box = list(inst['bbox_3d_lidar'])
+            box[3], box[4] = box[4], box[3]
+            inst['bbox_3d_lidar'] = box
+    name = f'rzdg_infos_{split}_swapped_lw.pkl'
+    atomic_dump_pickle(Path(root) / name, infos)
+    return name
 
 
 def small_pointpillars(cfg):

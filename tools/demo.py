@@ -57,6 +57,9 @@ def parse_args(argv=None):
     p.add_argument('--checkpoint', default=DEMO_CHECKPOINT,
                    help='trained detector: run it and geo-localize its output')
     p.add_argument('--no-detector', action='store_true', help='GT boxes and noise only')
+    p.add_argument('--record', type=Path, metavar='JSON',
+                   help='also write the table with seed, checkpoint, commit and machine here '
+                        '(the README demo table: benchmarks/results/demo.json)')
     args = p.parse_args(argv)
     if args.no_detector:
         args.checkpoint = None
@@ -154,6 +157,13 @@ def main(argv=None):
                       out=out / 'results.json', geojson=out / 'objects.geojson',
                       plot=out / 'map.png', progress=False)
     atomic_dump_json(out / 'table.json', rows)
+    if args.record is not None:
+        from rzdg.utils.provenance import git_commit, machine_description
+        atomic_dump_json(args.record, dict(
+            rows=rows, seed=args.seed, scenes=args.scenes, frames=args.frames,
+            checkpoint=args.checkpoint or None, commit=git_commit(REPO),
+            machine=machine_description(), command=' '.join(['python', 'tools/demo.py',
+                                                             *sys.argv[1:]])))
     print(f'\ndefault ({DEFAULT["fusion"]["method"]} + {DEFAULT["transform"]["method"]}, GT '
           f'boxes): F1 {best["f1"]:.3f}; '
           f'wrote {out}/results.json, objects.geojson, map.png, table.json')

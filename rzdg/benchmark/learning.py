@@ -147,6 +147,9 @@ def geo_rows(data: Path, pred_dir: Path | None) -> dict:
         res = run_geoloc(data, **kwargs)
         rows[name] = {k: round(float(res[k]), 4) for k in ('precision', 'recall', 'f1')}
         rows[name]['mean_error_m'] = res.get('mean_error_m')
+        rows[name]['per_class'] = {
+            cls: {k: round(float(v[k]), 4) for k in ('precision', 'recall', 'f1')}
+            for cls, v in res['per_class'].items()}
     return rows
 
 
