@@ -6,9 +6,12 @@ ground truth (the paper's tracker-based pipeline; CPU only, no torch needed).
         [--config configs/geoloc/default.py] [--fusion F] [--transform T] [--frame world]
         [--heading-q Q] [--threshold-m 1.0] [--all-gt] [--noise SPEC] --out results.json
         [--geojson objects.geojson] [--plot map.png]
+        [--wzdx work_zones.geojson] [--wzdx-devices devices.geojson] [--wzdx-* OPTION ...]
 
 The paper's own setting: ``--config configs/geoloc/paper.py`` (or with ``--fusion wa``);
 ``--fusion`` / ``--transform`` / ``--frame`` / ``--heading-q`` override the config.
+``--wzdx`` / ``--wzdx-devices`` write the zones and objects as WZDx 4.2 Work Zone and Device
+Feeds (rzdg/publish/wzdx.py); ``--wzdx-*`` give what the sensor cannot know.
 """
 from __future__ import annotations
 
@@ -25,6 +28,8 @@ from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.geo.metrics import MATCHERS  # noqa: E402
 from rzdg.datasets.scenes import SPLITS  # noqa: E402
 from rzdg.geo.pipeline import run_geoloc  # noqa: E402
+from rzdg.publish.wzdx import WZDxOptions  # noqa: E402
+from rzdg.publish.wzdx_spec import ENUMS  # noqa: E402
 
 
 def parse_args(argv=None):
@@ -61,7 +66,46 @@ def parse_args(argv=None):
     p.add_argument('--zone-link-m', type=float, default=15.0,
                    help='single-linkage distance grouping objects into zones')
     p.add_argument('--quiet', action='store_true', help='no progress bar')
+    add_wzdx_args(p)
     return p.parse_args(argv)
+
+
+def add_wzdx_args(p: argparse.ArgumentParser) -> None:
+    """The WZDx outputs and what the sensor cannot know (defaults: WZDxOptions)."""
+    d = WZDxOptions()
+    g = p.add_argument_group('WZDx 4.2 feeds (map-user outputs)')
+    g.add_argument('--wzdx', metavar='FILE', help='Work Zone Feed: one road event per zone')
+    g.add_argument('--wzdx-devices', metavar='FILE',
+                   help='Device Feed: one location marker per localized object')
+    g.add_argument('--wzdx-publisher', default=d.publisher, help='feed_info.publisher')
+    g.add_argument('--wzdx-organization', default=d.organization_name,
+                   help="the data source's organization_name")
+    g.add_argument('--wzdx-data-source-id',
+                   help='data_source_id (default: uuid5 of the organization name)')
+    g.add_argument('--wzdx-road-name', action='append', metavar='NAME',
+                   help=f'road_names (repeat for several; default {list(d.road_names)})')
+    g.add_argument('--wzdx-update-date', metavar='RFC3339',
+                   help="the feeds' update_date (default: now, UTC)")
+    g.add_argument('--wzdx-start-date', metavar='RFC3339',
+                   help="the work zones' start_date (default: the update date)")
+    g.add_argument('--wzdx-valid-hours', type=float, default=d.valid_hours,
+                   help='end_date = start_date + this many hours')
+    g.add_argument('--wzdx-start-verified', action='store_true',
+                   help='is_start_date_verified: work confirmed started (default false)')
+    g.add_argument('--wzdx-end-verified', action='store_true',
+                   help='is_end_date_verified: work confirmed ended (default false)')
+    g.add_argument('--wzdx-vehicle-impact', default=d.vehicle_impact,
+                   choices=ENUMS['VehicleImpact'], help="every road event's vehicle_impact")
+
+
+def wzdx_options(args) -> WZDxOptions:
+    return WZDxOptions(
+        publisher=args.wzdx_publisher, organization_name=args.wzdx_organization,
+        data_source_id=args.wzdx_data_source_id,
+        road_names=tuple(args.wzdx_road_name or WZDxOptions().road_names),
+        update_date=args.wzdx_update_date, start_date=args.wzdx_start_date,
+        valid_hours=args.wzdx_valid_hours, start_date_verified=args.wzdx_start_verified,
+        end_date_verified=args.wzdx_end_verified, vehicle_impact=args.wzdx_vehicle_impact)
 
 
 def _row(name, r):
@@ -107,7 +151,8 @@ def _run(args) -> dict:
         noise=args.noise, matcher=args.matcher, class_agnostic=args.class_agnostic,
         heading_q=args.heading_q,
         out=args.out, geojson=args.geojson, plot=args.plot, zone_link_m=args.zone_link_m,
-        progress=not args.quiet)
+        progress=not args.quiet, wzdx=args.wzdx, wzdx_devices=args.wzdx_devices,
+        wzdx_options=wzdx_options(args))
 
 
 if __name__ == '__main__':

@@ -199,14 +199,45 @@ def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
     return summarize(per_scene, threshold_m)
 
 
+@dataclass
+class GeoRun:
+    """One split's geo-localization in memory, what every output is written from:
+    ``results`` (:func:`run_geoloc`'s dict), the published ``predictions`` in scene order,
+    ``ground_truth`` (``{scene: [GeoObject] | None}``) and ``trajectories`` (``{scene: (M, 2)
+    lat/lon of the key frames}``)."""
+
+    results: dict
+    predictions: list[GeoPrediction]
+    ground_truth: dict
+    trajectories: dict
+
+
 def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
                fusion: str | None = None, transform: str | None = None,
                frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
                all_gt: bool = False, noise=None, matcher: str = 'hungarian',
                class_agnostic: bool = False, heading_q: float | None = None, out=None,
                geojson=None, plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
-               progress: bool = True, detections: dict | None = None) -> dict:
-    """Geo-localize a split of a dataset and evaluate it.
+               progress: bool = True, detections: dict | None = None, wzdx=None,
+               wzdx_devices=None, wzdx_options=None) -> dict:
+    """Geo-localize a split of a dataset, evaluate it and write the outputs asked for
+    (:func:`write_geo_outputs`); returns the results dict of :func:`geolocalize_split`."""
+    run = geolocalize_split(root, split, boxes, pred_dir, config, fusion, transform, frame,
+                            tracker_cfg, threshold_m, all_gt, noise, matcher, class_agnostic,
+                            heading_q, progress, detections)
+    write_geo_outputs(run, out=out, geojson=geojson, plot=plot, wzdx=wzdx,
+                      wzdx_devices=wzdx_devices, wzdx_options=wzdx_options,
+                      zone_link_m=zone_link_m, zone_buffer_m=zone_buffer_m)
+    return run.results
+
+
+def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
+                      fusion: str | None = None, transform: str | None = None,
+                      frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
+                      all_gt: bool = False, noise=None, matcher: str = 'hungarian',
+                      class_agnostic: bool = False, heading_q: float | None = None,
+                      progress: bool = True, detections: dict | None = None) -> GeoRun:
+    """Geo-localize a split of a dataset and evaluate it, in memory.
 
     ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
     predictions ``<pred_dir>/<frame>.txt``, ``detections`` the same in memory
@@ -215,11 +246,10 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
     (``configs/geoloc/*.py`` path or dict; None: ``default.py``); ``fusion``, ``transform``,
     ``frame`` (tracking frame), ``tracker_cfg`` (the ``tracker`` section, a dict or a config
     path) and ``heading_q`` (:mod:`rzdg.geo.poses`; 0: raw, as the paper) override it.
-    Writes ``out`` (JSON), ``geojson`` and ``plot`` (PNG) atomically when given and returns
-    the results dict (``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
+    The run's ``results`` dict holds ``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
     ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects`` (each with
     its confidence), ``num_unconfirmed`` (objects below ``min_confidence``, neither published
-    nor evaluated), ...).
+    nor evaluated), ...``.
     """
     from tqdm import tqdm
 
@@ -273,23 +303,36 @@ def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, confi
                       noise=None if noise_cfg is None else noise_cfg.as_dict(),
                       heading_q=heading_q, config=cfg),
         objects=[p.properties() for p in all_preds])
-    _write_outputs(results, all_preds, ground_truth, trajectories, out, geojson, plot,
-                   zone_link_m, zone_buffer_m, threshold_m)
-    return results
+    return GeoRun(results, all_preds, ground_truth, trajectories)
 
 
-def _write_outputs(results, preds, ground_truth, trajectories, out, geojson, plot, link_m,
-                   buffer_m, threshold_m):
+def write_geo_outputs(run: GeoRun, out=None, geojson=None, plot=None, wzdx=None,
+                      wzdx_devices=None, wzdx_options=None, zone_link_m: float = 15.0,
+                      zone_buffer_m: float = 1.0):
+    """Write, atomically, those outputs of a run given a path: ``out`` (results JSON),
+    ``geojson`` (objects, zones, ground truth), ``plot`` (PNG map), ``wzdx`` / ``wzdx_devices``
+    (WZDx 4.2 Work Zone / Device Feed, :mod:`rzdg.publish.wzdx`, with ``wzdx_options``).
+    Returns the :class:`~rzdg.publish.wzdx.WZDxFeeds` when a feed was asked for."""
     from rzdg.utils.io import atomic_dump_json
+    results, preds, threshold_m = run.results, run.predictions, run.results['threshold_m']
     if out:
         atomic_dump_json(out, results)
-    if geojson or plot:
-        from rzdg.geo.zones import build_zones, to_geojson
-        zones = build_zones(preds, link_m, buffer_m)
+    if not (geojson or plot or wzdx or wzdx_devices):
+        return None
+    from rzdg.geo.zones import build_zones, to_geojson
+    zones = build_zones(preds, zone_link_m, zone_buffer_m)
+    feeds = None
+    if wzdx or wzdx_devices:   # built and validated first: a refused feed leaves no output
+        from rzdg.publish.wzdx import build_feeds
+        feeds = build_feeds(preds, zones, run.trajectories, wzdx_options)
     if geojson:
-        gt = {s: g for s, g in ground_truth.items() if g is not None}
+        gt = {s: g for s, g in run.ground_truth.items() if g is not None}
         atomic_dump_json(geojson, to_geojson(preds, zones, gt))
     if plot:
         from rzdg.geo.plot import plot_map
-        plot_map(plot, preds, ground_truth, zones, trajectories, threshold_m,
+        plot_map(plot, preds, run.ground_truth, zones, run.trajectories, threshold_m,
                  title=f"F1@{threshold_m:g}m = {results['f1']:.3f}")
+    if feeds is not None:
+        from rzdg.publish.wzdx import write_feeds
+        write_feeds(feeds, wzdx, wzdx_devices)
+    return feeds

@@ -1,0 +1,318 @@
+"""WZDx v4.2 conformance of the two feeds RZDG writes (Work Zone Feed, Device Feed), checked
+against the specification's required properties, enumerated types, geometry types, RFC 3339
+dates and the ``data_source_id`` business rule, so that a feed that would not validate is never
+written.
+
+Written from the v4.2 specification text (objects FeedInfo, FeedDataSource, RoadEventFeature,
+WorkZoneRoadEvent, RoadEventCoreDetails, Lane, FieldDeviceFeature, FieldDeviceCoreDetails,
+LocationMarker, MarkedLocation and their enumerated types); properties the specification does
+not name are allowed, as there.  Only the ``work-zone`` road event is modelled.
+"""
+from __future__ import annotations
+
+import math
+import re
+from datetime import datetime
+
+WZDX_VERSION = '4.2'
+
+ENUMS = {
+    'EventType': ('work-zone', 'detour', 'restriction'),
+    'Direction': ('northbound', 'eastbound', 'southbound', 'westbound', 'undefined', 'unknown',
+                  'inner-loop', 'outer-loop'),
+    'LocationMethod': ('channel-device-method', 'sign-method', 'junction-method', 'other',
+                       'unknown'),
+    'VehicleImpact': ('all-lanes-closed', 'some-lanes-closed', 'all-lanes-open',
+                      'alternating-one-way', 'some-lanes-closed-merge-left',
+                      'some-lanes-closed-merge-right', 'all-lanes-open-shift-left',
+                      'all-lanes-open-shift-right', 'some-lanes-closed-split', 'flagging',
+                      'temporary-traffic-signal', 'unknown'),
+    'Verification': ('estimated', 'verified'),     # TimeVerification, SpatialVerification
+    'LaneStatus': ('open', 'closed', 'shift-left', 'shift-right', 'merge-left', 'merge-right',
+                   'alternating-flow'),
+    'LaneType': ('general', 'exit-lane', 'exit-ramp', 'entrance-lane', 'entrance-ramp',
+                 'sidewalk', 'bike-lane', 'shoulder', 'parking', 'median',
+                 'two-way-center-turn-lane', 'center-left-turn-lane'),
+    'FieldDeviceType': ('arrow-board', 'camera', 'dynamic-message-sign', 'flashing-beacon',
+                        'hybrid-sign', 'location-marker', 'traffic-sensor', 'traffic-signal'),
+    'FieldDeviceStatus': ('ok', 'warning', 'error', 'unknown'),
+    'MarkedLocationType': ('afad', 'delineator', 'flagger', 'lane-shift', 'lane-closure',
+                           'personal-device', 'temporary-traffic-signal', 'ramp-closure',
+                           'road-closure', 'road-event-start', 'road-event-end',
+                           'work-truck-with-lights-flashing', 'work-zone-start',
+                           'work-zone-end'),
+}
+
+# properties each field device type requires besides core_details
+DEVICE_REQUIRED = {
+    'arrow-board': ('pattern',), 'camera': (), 'dynamic-message-sign': ('message_multi_string',),
+    'flashing-beacon': ('function',), 'hybrid-sign': ('dynamic_message_function',),
+    'location-marker': ('marked_locations',),
+    'traffic-sensor': ('collection_interval_start_date', 'collection_interval_end_date'),
+    'traffic-signal': ('mode',),
+}
+# (current 4.2 property, the deprecated one it replaces): one of each pair is required
+WORK_ZONE_VERIFIED = (('is_start_date_verified', 'start_date_accuracy'),
+                      ('is_end_date_verified', 'end_date_accuracy'),
+                      ('is_start_position_verified', 'beginning_accuracy'),
+                      ('is_end_position_verified', 'ending_accuracy'))
+
+# RFC 3339 section 5.6 date-time; the specification asks for UTC
+_DATE_TIME = re.compile(r'^\d{4}-\d{2}-\d{2}[Tt]\d{2}:\d{2}:\d{2}(\.\d+)?([Zz]|[+-]\d{2}:\d{2})$')
+
+
+class WZDxValidationError(ValueError):
+    """A feed does not conform to WZDx v4.2; ``errors`` lists each as ``path: problem``."""
+
+    def __init__(self, kind: str, errors: list[str]):
+        self.errors = errors
+        shown = '; '.join(errors[:5]) + (f'; ... ({len(errors)} in all)' if len(errors) > 5
+                                          else '')
+        super().__init__(f'not a valid WZDx {WZDX_VERSION} {kind}: {shown}')
+
+
+class _Checker:
+    """Collects ``path: problem`` messages while walking one feed."""
+
+    def __init__(self):
+        self.errors: list[str] = []
+
+    def fail(self, path: str, problem: str) -> None:
+        self.errors.append(f'{path}: {problem}')
+
+    def obj(self, value, path: str, required=()) -> bool:
+        if not isinstance(value, dict):
+            self.fail(path, f'expected an object, got {type(value).__name__}')
+            return False
+        for key in required:
+            if key not in value:
+                self.fail(f'{path}.{key}', 'required property missing')
+        return True
+
+    def string(self, obj: dict, key: str, path: str) -> None:
+        if key in obj and not (isinstance(obj[key], str) and obj[key]):
+            self.fail(f'{path}.{key}', f'expected a non-empty string, got {obj[key]!r}')
+
+    def boolean(self, obj: dict, key: str, path: str) -> None:
+        if key in obj and not isinstance(obj[key], bool):
+            self.fail(f'{path}.{key}', f'expected true or false, got {obj[key]!r}')
+
+    def enum(self, obj: dict, key: str, path: str, enum: str) -> None:
+        if key in obj and obj[key] not in ENUMS[enum]:
+            self.fail(f'{path}.{key}', f'{obj[key]!r} is not a {enum} value '
+                                       f'({", ".join(ENUMS[enum])})')
+
+    def date_time(self, obj: dict, key: str, path: str) -> None:
+        if key not in obj:
+            return
+        value = obj[key]
+        if not isinstance(value, str) or not _DATE_TIME.match(value):
+            self.fail(f'{path}.{key}', f'{value!r} is not an RFC 3339 date-time')
+            return
+        try:
+            stamp = datetime.fromisoformat(value.upper().replace('Z', '+00:00'))
+        except ValueError:
+            self.fail(f'{path}.{key}', f'{value!r} is not a valid date-time')
+            return
+        if stamp.utcoffset().total_seconds() != 0:
+            self.fail(f'{path}.{key}', f'{value!r} is not in UTC')
+
+    def string_list(self, obj: dict, key: str, path: str) -> None:
+        if key not in obj:
+            return
+        value = obj[key]
+        if not (isinstance(value, list) and value
+                and all(isinstance(v, str) and v for v in value)):
+            self.fail(f'{path}.{key}', f'expected a non-empty list of strings, got {value!r}')
+
+    def position(self, value, path: str) -> None:
+        ok = (isinstance(value, (list, tuple)) and len(value) in (2, 3)
+              and all(isinstance(v, (int, float)) and not isinstance(v, bool)
+                      and math.isfinite(v) for v in value))
+        if not ok:
+            self.fail(path, f'expected a [longitude, latitude] position, got {value!r}')
+        elif not (-180.0 <= value[0] <= 180.0 and -90.0 <= value[1] <= 90.0):
+            self.fail(path, f'{value!r} is outside longitude [-180, 180] / latitude [-90, 90]')
+
+    def geometry(self, value, path: str, types: tuple[str, ...]) -> None:
+        if not self.obj(value, path, ('type', 'coordinates')):
+            return
+        kind, coords = value.get('type'), value.get('coordinates')
+        if kind not in types:
+            self.fail(f'{path}.type', f'{kind!r} is not one of {", ".join(types)}')
+            return
+        if kind == 'Point':
+            self.position(coords, f'{path}.coordinates')
+            return
+        if not isinstance(coords, list) or len(coords) < (2 if kind == 'LineString' else 1):
+            self.fail(f'{path}.coordinates', f'a {kind} needs at least '
+                                             f'{2 if kind == "LineString" else 1} positions')
+            return
+        for k, pos in enumerate(coords):
+            self.position(pos, f'{path}.coordinates[{k}]')
+
+
+def _feed_info(c: _Checker, info, path: str) -> set:
+    """Checks a FeedInfo; returns the data_source_ids it declares."""
+    if not c.obj(info, path, ('publisher', 'version', 'update_date', 'data_sources')):
+        return set()
+    c.string(info, 'publisher', path)
+    if 'version' in info and info['version'] != WZDX_VERSION:
+        c.fail(f'{path}.version', f'{info["version"]!r}: this validator checks version '
+                                  f'{WZDX_VERSION!r}')
+    c.date_time(info, 'update_date', path)
+    sources = info.get('data_sources', [])
+    if not isinstance(sources, list) or not sources:
+        c.fail(f'{path}.data_sources', 'expected a list of at least one FeedDataSource')
+        return set()
+    ids = set()
+    for k, src in enumerate(sources):
+        sp = f'{path}.data_sources[{k}]'
+        if c.obj(src, sp, ('data_source_id', 'organization_name')):
+            c.string(src, 'data_source_id', sp)
+            c.string(src, 'organization_name', sp)
+            c.date_time(src, 'update_date', sp)
+            ids.add(src.get('data_source_id'))
+    return ids
+
+
+def _feature_collection(c: _Checker, feed, kind: str) -> tuple[list, set]:
+    """Checks the feed's top level (paths from there: ``feed_info``, ``features[k]``)."""
+    if not c.obj(feed, kind):
+        return [], set()
+    for key in ('feed_info', 'type', 'features'):
+        if key not in feed:
+            c.fail(key, 'required property missing')
+    if feed.get('type') != 'FeatureCollection':
+        c.fail('type', f'{feed.get("type")!r} is not FeatureCollection')
+    sources = _feed_info(c, feed['feed_info'], 'feed_info') if 'feed_info' in feed else set()
+    features = feed.get('features', [])
+    if not isinstance(features, list):
+        c.fail('features', 'expected a list')
+        return [], sources
+    return features, sources
+
+
+def _feature(c: _Checker, feature, path: str) -> bool:
+    if not c.obj(feature, path, ('id', 'type', 'properties', 'geometry')):
+        return False
+    c.string(feature, 'id', path)
+    if feature.get('type') != 'Feature':
+        c.fail(f'{path}.type', f'{feature.get("type")!r} is not Feature')
+    return c.obj(feature.get('properties'), f'{path}.properties', ('core_details',))
+
+
+def _data_source(c: _Checker, core: dict, path: str, sources: set) -> None:
+    if 'data_source_id' in core and core['data_source_id'] not in sources:
+        c.fail(f'{path}.data_source_id', f'{core["data_source_id"]!r} names no data source of '
+                                         'feed_info.data_sources')
+
+
+def _lanes(c: _Checker, lanes, path: str) -> None:
+    if not isinstance(lanes, list):
+        c.fail(path, 'expected a list of Lane')
+        return
+    for k, lane in enumerate(lanes):
+        lp = f'{path}[{k}]'
+        if not c.obj(lane, lp, ('order', 'status', 'type')):
+            continue
+        order = lane.get('order')
+        if 'order' in lane and not (isinstance(order, int) and not isinstance(order, bool)
+                                    and order >= 1):
+            c.fail(f'{lp}.order', f'expected an integer >= 1, got {order!r}')
+        c.enum(lane, 'status', lp, 'LaneStatus')
+        c.enum(lane, 'type', lp, 'LaneType')
+
+
+def work_zone_feed_errors(feed) -> list[str]:
+    """Every way ``feed`` departs from a WZDx 4.2 Work Zone Feed of work-zone road events."""
+    c = _Checker()
+    features, sources = _feature_collection(c, feed, 'WorkZoneFeed')
+    for k, feature in enumerate(features):
+        path = f'features[{k}]'
+        if not _feature(c, feature, path):
+            continue
+        c.geometry(feature.get('geometry'), f'{path}.geometry', ('LineString', 'MultiPoint'))
+        props, pp = feature['properties'], f'{path}.properties'
+        c.obj(props, pp, ('start_date', 'end_date', 'location_method', 'vehicle_impact'))
+        for current, deprecated in WORK_ZONE_VERIFIED:
+            if current not in props and deprecated not in props:
+                c.fail(f'{pp}.{current}', 'required property missing')
+            c.boolean(props, current, pp)
+            c.enum(props, deprecated, pp, 'Verification')
+        for key in ('start_date', 'end_date'):
+            c.date_time(props, key, pp)
+        c.enum(props, 'location_method', pp, 'LocationMethod')
+        c.enum(props, 'vehicle_impact', pp, 'VehicleImpact')
+        if 'lanes' in props:
+            _lanes(c, props['lanes'], f'{pp}.lanes')
+        core, cp = props.get('core_details'), f'{pp}.core_details'
+        if not c.obj(core, cp, ('event_type', 'data_source_id', 'road_names', 'direction')):
+            continue
+        if core.get('event_type') != 'work-zone':
+            c.fail(f'{cp}.event_type', f'{core.get("event_type")!r}: only work-zone road '
+                                       'events are modelled')
+        c.string(core, 'data_source_id', cp)
+        _data_source(c, core, cp, sources)
+        c.string_list(core, 'road_names', cp)
+        c.enum(core, 'direction', cp, 'Direction')
+        for key in ('creation_date', 'update_date'):
+            c.date_time(core, key, cp)
+    return c.errors
+
+
+def device_feed_errors(feed) -> list[str]:
+    """Every way ``feed`` departs from a WZDx 4.2 Device Feed."""
+    c = _Checker()
+    features, sources = _feature_collection(c, feed, 'DeviceFeed')
+    for k, feature in enumerate(features):
+        path = f'features[{k}]'
+        if not _feature(c, feature, path):
+            continue
+        c.geometry(feature.get('geometry'), f'{path}.geometry', ('Point',))
+        props, pp = feature['properties'], f'{path}.properties'
+        core, cp = props.get('core_details'), f'{pp}.core_details'
+        if not c.obj(core, cp, ('device_type', 'data_source_id', 'device_status', 'update_date',
+                                'has_automatic_location')):
+            continue
+        c.enum(core, 'device_type', cp, 'FieldDeviceType')
+        c.string(core, 'data_source_id', cp)
+        _data_source(c, core, cp, sources)
+        c.enum(core, 'device_status', cp, 'FieldDeviceStatus')
+        c.date_time(core, 'update_date', cp)
+        c.boolean(core, 'has_automatic_location', cp)
+        c.enum(core, 'road_direction', cp, 'Direction')
+        c.string_list(core, 'road_names', cp)
+        if 'road_event_ids' in core and not (
+                isinstance(core['road_event_ids'], list)
+                and all(isinstance(v, str) for v in core['road_event_ids'])):
+            c.fail(f'{cp}.road_event_ids', 'expected a list of strings')
+        for key in DEVICE_REQUIRED.get(core.get('device_type'), ()):
+            if key not in props:
+                c.fail(f'{pp}.{key}', f'required for a {core["device_type"]}')
+        if core.get('device_type') == 'location-marker' and 'marked_locations' in props:
+            marked = props['marked_locations']
+            if not isinstance(marked, list) or not marked:
+                c.fail(f'{pp}.marked_locations', 'expected a list of at least one '
+                                                 'MarkedLocation')
+                continue
+            for j, loc in enumerate(marked):
+                lp = f'{pp}.marked_locations[{j}]'
+                if c.obj(loc, lp, ('type',)):
+                    c.enum(loc, 'type', lp, 'MarkedLocationType')
+                    c.string(loc, 'road_event_id', lp)
+    return c.errors
+
+
+def check_work_zone_feed(feed) -> None:
+    """Raise :class:`WZDxValidationError` unless ``feed`` is a valid WZDx 4.2 Work Zone Feed."""
+    errors = work_zone_feed_errors(feed)
+    if errors:
+        raise WZDxValidationError('Work Zone Feed', errors)
+
+
+def check_device_feed(feed) -> None:
+    """Raise :class:`WZDxValidationError` unless ``feed`` is a valid WZDx 4.2 Device Feed."""
+    errors = device_feed_errors(feed)
+    if errors:
+        raise WZDxValidationError('Device Feed', errors)
