@@ -49,3 +49,11 @@ def test_demo_prints_detector_rows(tmp_path, capsys):
     # the detector finds the objects of the drive: some true positives, exact transform
     assert max(r['tp'] for r in detector if r['transform'] == 'exact') > 0
     assert len(list((tmp_path / 'predictions').glob('*.txt'))) == 12
+    # the map-user outputs: both WZDx 4.2 feeds, valid, one device per published object
+    from rzdg.publish.wzdx_spec import device_feed_errors, work_zone_feed_errors
+    work = json.loads((tmp_path / demo.WZDX_WORK_ZONES).read_text())
+    devices = json.loads((tmp_path / demo.WZDX_DEVICES).read_text())
+    assert work_zone_feed_errors(work) == [] and device_feed_errors(devices) == []
+    results = json.loads((tmp_path / 'results.json').read_text())
+    assert len(devices['features']) == results['num_predictions'] > 0
+    assert work['features'] and work['feed_info']['version'] == '4.2'

@@ -16,7 +16,9 @@ geo-localization.
    detector noise (``rzdg/sim/noise.py``) and with the detector's predictions, for the fusions
    LF / WA (the paper) / robust (ours) x the paper's and the exact transform: one table.
 4. The default combination writes ``OUT/results.json``, ``OUT/objects.geojson`` (objects and
-   roadwork-zone polygons) and ``OUT/map.png``.
+   roadwork-zone polygons), ``OUT/map.png`` and, for map users, the WZDx 4.2 feeds
+   ``OUT/wzdx_work_zones.geojson`` (one road event per zone) and ``OUT/wzdx_devices.geojson``
+   (one location marker per object), with the default WZDxOptions (rzdg/publish/wzdx.py).
 """
 from __future__ import annotations
 
@@ -44,6 +46,7 @@ DEFAULT = load_geoloc_config()     # configs/geoloc/default.py
 FUSIONS = ('lf', 'wa', DEFAULT['fusion']['method'])
 TRANSFORMS = ('paper', 'exact')
 BOXES = (('GT boxes', None), ('noisy detections', 'detector'))
+WZDX_WORK_ZONES, WZDX_DEVICES = 'wzdx_work_zones.geojson', 'wzdx_devices.geojson'
 
 
 def parse_args(argv=None):
@@ -152,11 +155,13 @@ def main(argv=None):
     print(table(rows))
     best = run_geoloc(root, split='all', config=DEFAULT,
                       out=out / 'results.json', geojson=out / 'objects.geojson',
-                      plot=out / 'map.png', progress=False)
+                      plot=out / 'map.png', wzdx=out / WZDX_WORK_ZONES,
+                      wzdx_devices=out / WZDX_DEVICES, progress=False)
     atomic_dump_json(out / 'table.json', rows)
     print(f'\ndefault ({DEFAULT["fusion"]["method"]} + {DEFAULT["transform"]["method"]}, GT '
           f'boxes): F1 {best["f1"]:.3f}; '
-          f'wrote {out}/results.json, objects.geojson, map.png, table.json')
+          f'wrote {out}/results.json, objects.geojson, map.png, table.json, {WZDX_WORK_ZONES}, '
+          f'{WZDX_DEVICES}')
     return 0
 
 

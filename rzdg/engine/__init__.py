@@ -1,5 +1,6 @@
 """Hooks shared by the detectors and segmenters (mmengine registry)."""
+from rzdg.engine.geo_output_hook import GeoOutputHook
 from rzdg.engine.inference_time_hook import InferenceTimeHook
 from rzdg.engine.train_budget_hook import TrainBudgetHook
 
-__all__ = ['InferenceTimeHook', 'TrainBudgetHook']
+__all__ = ['GeoOutputHook', 'InferenceTimeHook', 'TrainBudgetHook']

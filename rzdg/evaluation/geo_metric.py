@@ -3,7 +3,8 @@
 Placed next to ``RZDGKittiMetric`` in a config's evaluator list, one ``tools/test.py`` run logs
 both tables: the split's predictions go, in memory, through the tracker, tracklet fusion and
 local->global transform of :mod:`rzdg.geo` against the surveyed positions. A split without geo
-ground truth is skipped with a log line.
+ground truth is skipped with a log line. The metric writes no outputs: it keeps its last run
+(``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
 """
 from __future__ import annotations
 
@@ -48,6 +49,7 @@ class RZDGGeoMetric(BaseMetric):
             tracker_cfg=tracker_cfg).items() if v is not None}
         self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
         self.pred_dir = pred_dir
+        self.last_run = None     # the GeoRun of the last evaluation (None: skipped / none yet)
 
     def process(self, data_batch, data_samples: Sequence[dict]) -> None:
         """Keep each frame's boxes (LiDAR ``x y z l w h yaw`` or camera ``x y z l h w ry``)."""
@@ -62,8 +64,9 @@ class RZDGGeoMetric(BaseMetric):
                 labels=pred['labels_3d'].detach().cpu().numpy()))
 
     def compute_metrics(self, results: list) -> dict:
-        from rzdg.geo.pipeline import run_geoloc
+        from rzdg.geo.pipeline import geolocalize_split
         logger = MMLogger.get_current_instance()
+        self.last_run = None
         infos = load_info(self.ann_file)
         split = infos['metainfo'].get('split')
         # mmengine's sample_idx is the position in the (unfiltered) test data list
@@ -80,9 +83,10 @@ class RZDGGeoMetric(BaseMetric):
                            'non-finite values dropped')
         if self.pred_dir:
             write_prediction_files(self.pred_dir, detections)
-        geo = run_geoloc(self.data_root, split=split, detections=detections,
-                         threshold_m=self.threshold_m, all_gt=self.all_gt, progress=False,
-                         **self.geo_options)
+        self.last_run = geolocalize_split(self.data_root, split=split, detections=detections,
+                                          threshold_m=self.threshold_m, all_gt=self.all_gt,
+                                          progress=False, **self.geo_options)
+        geo = self.last_run.results
         logger.info('geo-localization @%.2f m: P %.3f  R %.3f  F1 %.3f  (TP %d, FP %d, FN %d)'
                     % (self.threshold_m, geo['precision'], geo['recall'], geo['f1'],
                        geo['tp'], geo['fp'], geo['fn']))
