@@ -224,84 +224,88 @@ def _lanes(c: _Checker, lanes, path: str) -> None:
         c.enum(lane, 'type', lp, 'LaneType')
 
 
-def work_zone_feed_errors(feed) -> list[str]:
-    """Every way ``feed`` departs from a WZDx 4.2 Work Zone Feed of work-zone road events."""
+def _work_zone_road_event(c: _Checker, props: dict, pp: str, sources: set) -> None:
+    """The properties of a work-zone RoadEventFeature (WorkZoneRoadEvent)."""
+    c.obj(props, pp, ('start_date', 'end_date', 'location_method', 'vehicle_impact'))
+    for current, deprecated in WORK_ZONE_VERIFIED:
+        if current not in props and deprecated not in props:
+            c.fail(f'{pp}.{current}', 'required property missing')
+        c.boolean(props, current, pp)
+        c.enum(props, deprecated, pp, 'Verification')
+    for key in ('start_date', 'end_date'):
+        c.date_time(props, key, pp)
+    c.enum(props, 'location_method', pp, 'LocationMethod')
+    c.enum(props, 'vehicle_impact', pp, 'VehicleImpact')
+    if 'lanes' in props:
+        _lanes(c, props['lanes'], f'{pp}.lanes')
+    core, cp = props.get('core_details'), f'{pp}.core_details'
+    if not c.obj(core, cp, ('event_type', 'data_source_id', 'road_names', 'direction')):
+        return
+    if core.get('event_type') != 'work-zone':
+        c.fail(f'{cp}.event_type', f'{core.get("event_type")!r}: only work-zone road '
+                                   'events are modelled')
+    c.string(core, 'data_source_id', cp)
+    _data_source(c, core, cp, sources)
+    c.string_list(core, 'road_names', cp)
+    c.enum(core, 'direction', cp, 'Direction')
+    for key in ('creation_date', 'update_date'):
+        c.date_time(core, key, cp)
+
+
+def _field_device(c: _Checker, props: dict, pp: str, sources: set) -> None:
+    """The properties of a FieldDeviceFeature (core details, type-specific requirements)."""
+    core, cp = props.get('core_details'), f'{pp}.core_details'
+    if not c.obj(core, cp, ('device_type', 'data_source_id', 'device_status', 'update_date',
+                            'has_automatic_location')):
+        return
+    c.enum(core, 'device_type', cp, 'FieldDeviceType')
+    c.string(core, 'data_source_id', cp)
+    _data_source(c, core, cp, sources)
+    c.enum(core, 'device_status', cp, 'FieldDeviceStatus')
+    c.date_time(core, 'update_date', cp)
+    c.boolean(core, 'has_automatic_location', cp)
+    c.enum(core, 'road_direction', cp, 'Direction')
+    c.string_list(core, 'road_names', cp)
+    if 'road_event_ids' in core and not (
+            isinstance(core['road_event_ids'], list)
+            and all(isinstance(v, str) for v in core['road_event_ids'])):
+        c.fail(f'{cp}.road_event_ids', 'expected a list of strings')
+    for key in DEVICE_REQUIRED.get(core.get('device_type'), ()):
+        if key not in props:
+            c.fail(f'{pp}.{key}', f'required for a {core["device_type"]}')
+    if core.get('device_type') != 'location-marker' or 'marked_locations' not in props:
+        return
+    marked = props['marked_locations']
+    if not isinstance(marked, list) or not marked:
+        c.fail(f'{pp}.marked_locations', 'expected a list of at least one MarkedLocation')
+        return
+    for j, loc in enumerate(marked):
+        lp = f'{pp}.marked_locations[{j}]'
+        if c.obj(loc, lp, ('type',)):
+            c.enum(loc, 'type', lp, 'MarkedLocationType')
+            c.string(loc, 'road_event_id', lp)
+
+
+def _feed_errors(feed, kind: str, geometry_types: tuple[str, ...], check_properties) -> list:
     c = _Checker()
-    features, sources = _feature_collection(c, feed, 'WorkZoneFeed')
+    features, sources = _feature_collection(c, feed, kind)
     for k, feature in enumerate(features):
         path = f'features[{k}]'
-        if not _feature(c, feature, path):
-            continue
-        c.geometry(feature.get('geometry'), f'{path}.geometry', ('LineString', 'MultiPoint'))
-        props, pp = feature['properties'], f'{path}.properties'
-        c.obj(props, pp, ('start_date', 'end_date', 'location_method', 'vehicle_impact'))
-        for current, deprecated in WORK_ZONE_VERIFIED:
-            if current not in props and deprecated not in props:
-                c.fail(f'{pp}.{current}', 'required property missing')
-            c.boolean(props, current, pp)
-            c.enum(props, deprecated, pp, 'Verification')
-        for key in ('start_date', 'end_date'):
-            c.date_time(props, key, pp)
-        c.enum(props, 'location_method', pp, 'LocationMethod')
-        c.enum(props, 'vehicle_impact', pp, 'VehicleImpact')
-        if 'lanes' in props:
-            _lanes(c, props['lanes'], f'{pp}.lanes')
-        core, cp = props.get('core_details'), f'{pp}.core_details'
-        if not c.obj(core, cp, ('event_type', 'data_source_id', 'road_names', 'direction')):
-            continue
-        if core.get('event_type') != 'work-zone':
-            c.fail(f'{cp}.event_type', f'{core.get("event_type")!r}: only work-zone road '
-                                       'events are modelled')
-        c.string(core, 'data_source_id', cp)
-        _data_source(c, core, cp, sources)
-        c.string_list(core, 'road_names', cp)
-        c.enum(core, 'direction', cp, 'Direction')
-        for key in ('creation_date', 'update_date'):
-            c.date_time(core, key, cp)
+        if _feature(c, feature, path):
+            c.geometry(feature.get('geometry'), f'{path}.geometry', geometry_types)
+            check_properties(c, feature['properties'], f'{path}.properties', sources)
     return c.errors
+
+
+def work_zone_feed_errors(feed) -> list[str]:
+    """Every way ``feed`` departs from a WZDx 4.2 Work Zone Feed of work-zone road events."""
+    return _feed_errors(feed, 'WorkZoneFeed', ('LineString', 'MultiPoint'),
+                        _work_zone_road_event)
 
 
 def device_feed_errors(feed) -> list[str]:
     """Every way ``feed`` departs from a WZDx 4.2 Device Feed."""
-    c = _Checker()
-    features, sources = _feature_collection(c, feed, 'DeviceFeed')
-    for k, feature in enumerate(features):
-        path = f'features[{k}]'
-        if not _feature(c, feature, path):
-            continue
-        c.geometry(feature.get('geometry'), f'{path}.geometry', ('Point',))
-        props, pp = feature['properties'], f'{path}.properties'
-        core, cp = props.get('core_details'), f'{pp}.core_details'
-        if not c.obj(core, cp, ('device_type', 'data_source_id', 'device_status', 'update_date',
-                                'has_automatic_location')):
-            continue
-        c.enum(core, 'device_type', cp, 'FieldDeviceType')
-        c.string(core, 'data_source_id', cp)
-        _data_source(c, core, cp, sources)
-        c.enum(core, 'device_status', cp, 'FieldDeviceStatus')
-        c.date_time(core, 'update_date', cp)
-        c.boolean(core, 'has_automatic_location', cp)
-        c.enum(core, 'road_direction', cp, 'Direction')
-        c.string_list(core, 'road_names', cp)
-        if 'road_event_ids' in core and not (
-                isinstance(core['road_event_ids'], list)
-                and all(isinstance(v, str) for v in core['road_event_ids'])):
-            c.fail(f'{cp}.road_event_ids', 'expected a list of strings')
-        for key in DEVICE_REQUIRED.get(core.get('device_type'), ()):
-            if key not in props:
-                c.fail(f'{pp}.{key}', f'required for a {core["device_type"]}')
-        if core.get('device_type') == 'location-marker' and 'marked_locations' in props:
-            marked = props['marked_locations']
-            if not isinstance(marked, list) or not marked:
-                c.fail(f'{pp}.marked_locations', 'expected a list of at least one '
-                                                 'MarkedLocation')
-                continue
-            for j, loc in enumerate(marked):
-                lp = f'{pp}.marked_locations[{j}]'
-                if c.obj(loc, lp, ('type',)):
-                    c.enum(loc, 'type', lp, 'MarkedLocationType')
-                    c.string(loc, 'road_event_id', lp)
-    return c.errors
+    return _feed_errors(feed, 'DeviceFeed', ('Point',), _field_device)
 
 
 def check_work_zone_feed(feed) -> None:
