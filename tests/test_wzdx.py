@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rzdg.datasets.readers import RZDGRoot
-from rzdg.geo.pipeline import GeoPrediction, geolocalize_split
+from rzdg.geo.pipeline import GeoPrediction, GeoRun, geolocalize_split, write_geo_outputs
 from rzdg.geo.trajectory import along_cross_m, compass_direction, heading_deg
 from rzdg.geo.zones import build_zones
 from rzdg.publish.wzdx import (WZDxInputError, WZDxOptions, build_feeds, write_feeds,
@@ -128,6 +128,13 @@ def test_feeds_hold_the_zones_and_every_object(feeds):
     assert lone['marked_locations'] == [{'type': 'delineator'}]
     assert lone['rzdg_class'] == 'road_beacon' and lone['rzdg_sigma_m'] == 0.12
     assert lone['core_details']['has_automatic_location'] is False
+
+
+def test_a_run_without_objects_gives_empty_valid_feeds():
+    out = build_feeds([], [], {}, dict(update_date=DATE))
+    assert out.work_zone_feed['features'] == [] and out.device_feed['features'] == []
+    assert work_zone_feed_errors(out.work_zone_feed) == []
+    assert device_feed_errors(out.device_feed) == []
 
 
 def test_ids_are_uuids_that_follow_the_content(feeds):
@@ -257,6 +264,18 @@ def test_an_invalid_feed_is_never_written(feeds, tmp_path):
     with pytest.raises(WZDxValidationError, match='vehicle_impact'):
         write_feeds(out, tmp_path / 'wz.geojson', tmp_path / 'dev.geojson')
     assert list(tmp_path.iterdir()) == []
+
+
+def test_refused_feeds_leave_no_output_at_all(feeds, tmp_path):
+    preds, _, _ = feeds
+    run = GeoRun(dict(threshold_m=1.0, f1=0.0), preds, {},
+                 {'s': _trajectory([(20.0, 0.0), (-60.0, 0.0)])})
+    with pytest.raises(WZDxInputError, match='^vehicle_impact: '):
+        write_geo_outputs(run, out=tmp_path / 'r.json', geojson=tmp_path / 'o.geojson',
+                          wzdx=tmp_path / 'wz.geojson', wzdx_options=dict(vehicle_impact='shut'))
+    assert list(tmp_path.iterdir()) == []
+    write_geo_outputs(run, out=tmp_path / 'r.json', wzdx_devices=tmp_path / 'dev.geojson')
+    assert sorted(p.name for p in tmp_path.iterdir()) == ['dev.geojson', 'r.json']
 
 
 # ------------------------------------------------------------------ end to end

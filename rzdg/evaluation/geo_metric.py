@@ -3,8 +3,8 @@
 Placed next to ``RZDGKittiMetric`` in a config's evaluator list, one ``tools/test.py`` run logs
 both tables: the split's predictions go, in memory, through the tracker, tracklet fusion and
 local->global transform of :mod:`rzdg.geo` against the surveyed positions. A split without geo
-ground truth is skipped with a log line. The metric writes no outputs: it keeps its last run
-(``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
+ground truth is skipped with a log line. The metric writes no geo outputs: it keeps its last
+run (``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
 """
 from __future__ import annotations
 

@@ -315,17 +315,17 @@ def write_geo_outputs(run: GeoRun, out=None, geojson=None, plot=None, wzdx=None,
     Returns the :class:`~rzdg.publish.wzdx.WZDxFeeds` when a feed was asked for."""
     from rzdg.utils.io import atomic_dump_json
     results, preds, threshold_m = run.results, run.predictions, run.results['threshold_m']
-    if out:
-        atomic_dump_json(out, results)
-    if not (geojson or plot or wzdx or wzdx_devices):
-        return None
-    from rzdg.geo.zones import build_zones, to_geojson
-    zones = build_zones(preds, zone_link_m, zone_buffer_m)
-    feeds = None
+    zones, feeds = None, None
+    if geojson or plot or wzdx or wzdx_devices:
+        from rzdg.geo.zones import build_zones
+        zones = build_zones(preds, zone_link_m, zone_buffer_m)
     if wzdx or wzdx_devices:   # built and validated first: a refused feed leaves no output
         from rzdg.publish.wzdx import build_feeds
         feeds = build_feeds(preds, zones, run.trajectories, wzdx_options)
+    if out:
+        atomic_dump_json(out, results)
     if geojson:
+        from rzdg.geo.zones import to_geojson
         gt = {s: g for s, g in run.ground_truth.items() if g is not None}
         atomic_dump_json(geojson, to_geojson(preds, zones, gt))
     if plot:
