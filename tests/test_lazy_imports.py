@@ -18,8 +18,8 @@ def _run(code: str):
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize('module', ['rzdg', 'rzdg.geo', 'rzdg.tracking', 'rzdg.sim',
-                                    'rzdg.datasets.readers', 'rzdg.datasets.scenes',
+@pytest.mark.parametrize('module', ['rzdg', 'rzdg.geo', 'rzdg.publish', 'rzdg.tracking',
+                                    'rzdg.sim', 'rzdg.datasets.readers', 'rzdg.datasets.scenes',
                                     'rzdg.evaluation.detection_errors',
                                     'tools.analyze_detections'])
 def test_pure_numpy_packages_import_no_torch(module):
@@ -42,7 +42,8 @@ print(json.dumps([cfg.custom_imports.imports, DATASETS.get('RZDGDataset') is not
                   METRICS.get('RZDGGeoMetric') is not None,
                   MODELS.get('FlatBNPillarFeatureNet') is not None,
                   HOOKS.get('InferenceTimeHook') is not None,
+                  HOOKS.get('GeoOutputHook') is not None,
                   ENGINE_MODELS.get('RZDGTracker') is not None,
                   CheckpointLoader._schemes[''] is load_checkpoint_file]))
 '''
-    assert _run(code) == [['rzdg.openmmlab'], True, True, True, True, True, True]
+    assert _run(code) == [['rzdg.openmmlab'], True, True, True, True, True, True, True]

@@ -249,7 +249,7 @@ def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None
     The run's ``results`` dict holds ``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
     ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects`` (each with
     its confidence), ``num_unconfirmed`` (objects below ``min_confidence``, neither published
-    nor evaluated), ...``.
+    nor evaluated), ...
     """
     from tqdm import tqdm
 
