@@ -135,6 +135,11 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
     saved = json.loads((tmp_path / 'test' / 'metrics.json').read_text())
     assert saved['geo/f1'] == pytest.approx(metrics['geo/f1'])
     assert saved['inference_ms_per_frame'] == pytest.approx(metrics['inference_ms_per_frame'])
+    # GeoOutputHook of the runtime base: the geo metric's run as files for map users
+    geo_out = tmp_path / 'test' / 'geo' / 'test'
+    assert {p.name for p in geo_out.iterdir()} == {'objects.geojson', 'map.png',
+                                                   'wzdx_work_zones.geojson',
+                                                   'wzdx_devices.geojson'}
     # per-frame predictions that tools/geoloc.py --pred reads: the model's own boxes
     from rzdg.datasets.readers import CLASSES
     from rzdg.utils.safe_pickle import load_pickle
