@@ -5,7 +5,8 @@ import json
 import numpy as np
 import pytest
 
-from rzdg.evaluation.detection_errors import (FrameBoxes, barrier_kind, detection_error_report,
+from rzdg.evaluation.detection_errors import (FrameBoxes, barrier_kind, cell_recall,
+                                              detection_error_report, tp_score_object_share,
                                               yaw_errors_rad)
 from rzdg.evaluation.detection_matching import Matcher, iou3d, match_frame
 
@@ -93,8 +94,10 @@ def test_tp_errors_ate_split_along_and_across_the_box_aoe_modulo_pi_ase(centre):
     barrier = centre['tp_errors']['barrier']['0.1']   # the board twice, the fence three times
     assert barrier['n'] == 4
     assert barrier['ate_m'] == pytest.approx({'mean': 0.3 / 4, 'median': 0.0})
-    assert barrier['lateral_m'] == pytest.approx({'mean_abs': 0.3 / 4, 'mean': 0.3 / 4})
-    assert barrier['longitudinal_m'] == pytest.approx({'mean_abs': 0.0, 'mean': 0.0}, abs=1e-12)
+    assert barrier['lateral_m'] == pytest.approx({'mean_abs': 0.3 / 4, 'mean': 0.3 / 4,
+                                                  'std': np.std([0.3, 0, 0, 0])})
+    assert barrier['longitudinal_m'] == pytest.approx({'mean_abs': 0.0, 'mean': 0.0, 'std': 0.0},
+                                                      abs=1e-12)
     # the fence turned by 180 deg in frame 1 is no yaw error for a barrier
     assert barrier['aoe_rad'] == pytest.approx({'mean': 0.1 / 4, 'median': 0.0}, abs=1e-12)
     ase = 1 - 3.0 / 3.45                 # same width and height, 3.0 of 3.45 m long
@@ -140,9 +143,14 @@ def test_false_positive_categories_summary_and_histograms(centre):
 def test_persistence_of_misses_and_false_positives(centre):
     runs = centre['persistence']['miss_runs']['barrier']
     # board: hit, miss, miss; fence: hit (0.62), hit, hit
+    # the range bins' recall (every range x occlusion cell has < 5 boxes) expects the board's
+    # misses at 5.4 and 2.8 m: no persistence beyond what range explains
     assert runs['0.1'] == {'objects': 2, 'never_detected': 0.0, 'miss_runs': {'2': 1},
                            'mean_miss_run': 2.0, 'pairs_after_miss': 1, 'pairs_after_hit': 3,
-                           'p_miss_after_miss': 1.0, 'p_miss_after_hit': pytest.approx(1 / 3)}
+                           'p_miss_after_miss': 1.0, 'p_miss_after_hit': pytest.approx(1 / 3),
+                           'expected_never_detected': 0.0,
+                           'detected_objects': {'pairs_after_miss': 1, 'p_miss_after_miss': 1.0,
+                                                'expected_p_miss_after_miss': 1.0}}
     # at 0.7 the fence's first detection (0.62) is a miss too
     assert runs['0.7']['miss_runs'] == {'1': 1, '2': 1}
     assert (runs['0.7']['p_miss_after_miss'], runs['0.7']['p_miss_after_hit']) == (0.5, 0.5)
@@ -153,6 +161,46 @@ def test_persistence_of_misses_and_false_positives(centre):
     assert repeats['0.2'] == {'n': 2, 'repeated': 0.0}
     assert repeats['0.5'] == {'n': 0, 'repeated': None}
     assert centre['persistence']['fp_repeats']['barrier']['0.1'] == {'n': 1, 'repeated': 0.0}
+
+
+def test_what_a_detector_error_model_reads(centre):
+    """Range x occlusion recall, TP errors and score histograms by range, FP bearings, and the
+    between-object share of TP scores."""
+    cells = centre['recall']['barrier']['by_range_and_occlusion']
+    assert cells['0-10']['0'] == {'n': 2, 'recall': dict.fromkeys(['0.1', '0.2', '0.5', '0.7'], 0.0)}
+    assert (cells['10-20']['0']['n'], cells['10-20']['2']['n'], cells['20-30']['2']['n']) == (1, 2, 1)
+    assert _recalls(cells['20-30']['2']) == [1, 1, 1, 0]            # the fence at 0.62
+    # at 0.7: the 10-20 m bin 3 of 3, 20-30 m 0 of 1, the group 3 of 6; nothing beyond 30 m
+    ranges, occluded = [10.2, 2.8, 20.2, 75.0], [0, 0, 2, 0]
+    assert cell_recall(centre['recall']['barrier'], ranges, occluded, '0.7').tolist() == [
+        1, 0, 0, 0.5]
+    table = {'all': {'n': 12, 'recall': {'0.1': 0.5}},
+             'by_range_m': {'0-10': {'n': 12, 'recall': {'0.1': 0.5}},
+                            '10-inf': {'n': 0, 'recall': {'0.1': None}}},
+             'by_range_and_occlusion': {
+                 '0-10': {'0': {'n': 6, 'recall': {'0.1': 0.9}},
+                          '2': {'n': 4, 'recall': {'0.1': 0.0}}},
+                 '10-inf': {'0': {'n': 0, 'recall': {'0.1': None}}}}}
+    ranges, occluded = [5.0, 5.0, 5.0, 50.0], [0, 2, 1, 0]
+    assert cell_recall(table, ranges, occluded, '0.1').tolist() == [0.9, 0.5, 0.5, 0.5]
+    assert cell_recall(table, ranges, occluded, '0.1', min_gt=4).tolist() == [0.9, 0, 0.5, 0.5]
+    by_range = centre['tp_errors']['barrier']['0.1']['by_range_m']
+    assert (by_range['10-20']['n'], by_range['20-30']['n']) == (3, 1)
+    assert by_range['20-30']['lateral_m']['mean'] == pytest.approx(0.3)
+    assert by_range['0-10']['lateral_m'] == {'mean_abs': None, 'mean': None, 'std': None}
+    hist = centre['score_histograms']['barrier']
+    assert np.flatnonzero(hist['tp_by_range_m']['10-20']).tolist() == [12, 15, 16, 18]
+    assert np.flatnonzero(hist['fp_by_range_m']['10-20']).tolist() == [8]
+    assert sum(map(sum, hist['tp_by_range_m'].values())) == 4
+    bearing = centre['false_positives']['road_beacon']['by_bearing_deg']   # -9, 18, 22 deg
+    assert bearing['edges'][:3] == [-180.0, -90, -80] and bearing['edges'][-1] == 180.0
+    assert np.flatnonzero(bearing['counts']).tolist() == [9, 11, 12]
+    assert centre['persistence']['tp_scores']['barrier'] == {
+        'objects': 1, 'tps': 3, 'object_share': None}     # the board has one TP only
+    keeps = tp_score_object_share(['a', 'a', 'b', 'b', None], [0.2, 0.2, 0.8, 0.8, 0.5])
+    assert keeps == {'objects': 2, 'tps': 4, 'object_share': pytest.approx(1.0)}
+    swaps = tp_score_object_share(['a', 'a', 'b', 'b'], [0.2, 0.8, 0.8, 0.2])
+    assert swaps['object_share'] == 0.0
 
 
 def test_greedy_matching_by_score_prefers_the_higher_score():

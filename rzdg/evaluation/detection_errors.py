@@ -29,6 +29,9 @@ BARRIER_KIND_LENGTH_BINS_M = (('board', 0.0, 1.7), ('wall', 1.7, 2.6), ('fence',
 # a barrier's box looks the same turned by 180 deg, so its yaw error is taken modulo pi
 YAW_PERIOD_RAD = {'road_beacon': 2 * np.pi, 'barrier': np.pi}
 PERSISTENCE_RADIUS_M = 0.5
+BEARING_BINS_DEG = (-180.0, *range(-90, 91, 10), 180.0)            # atan2(y, x), LiDAR frame
+# a range x occlusion recall cell with fewer GT boxes than this falls back on its range bin
+MIN_CELL_GT = 5
 
 
 @dataclass
@@ -147,21 +150,62 @@ def _median(values):
     return float(np.median(values)) if len(values) else None
 
 
-def _tp_errors(errors: dict, mask) -> dict:
-    """Mean / median of the TP errors of the pairs in ``mask``."""
+def _std(values):
+    return float(np.std(values)) if len(values) else None
+
+
+def _tp_error_stats(errors: dict, mask) -> dict:
+    """Mean / median / std of the TP errors of the pairs in ``mask``."""
     ate, lon, lat = errors['ate_m'][mask], errors['longitudinal_m'][mask], errors['lateral_m'][mask]
     aoe, ase = errors['aoe_rad'][mask], errors['ase'][mask]
     return {'n': int(mask.sum()),
             'ate_m': {'mean': _mean(ate), 'median': _median(ate)},
-            'longitudinal_m': {'mean_abs': _mean(np.abs(lon)), 'mean': _mean(lon)},
-            'lateral_m': {'mean_abs': _mean(np.abs(lat)), 'mean': _mean(lat)},
+            'longitudinal_m': {'mean_abs': _mean(np.abs(lon)), 'mean': _mean(lon),
+                               'std': _std(lon)},
+            'lateral_m': {'mean_abs': _mean(np.abs(lat)), 'mean': _mean(lat), 'std': _std(lat)},
             'aoe_rad': {'mean': _mean(aoe), 'median': _median(aoe)},
             'ase': {'mean': _mean(ase), 'median': _median(ase)}}
+
+
+def _tp_errors(errors: dict, mask) -> dict:
+    """:func:`_tp_error_stats` of the pairs in ``mask``, overall and per GT range bin."""
+    range_m = errors['gt_range_m']
+    return {**_tp_error_stats(errors, mask),
+            'by_range_m': {_range_label(lo, hi): _tp_error_stats(
+                errors, mask & (range_m >= lo) & (range_m < hi))
+                for lo, hi in _pairs(RANGE_BINS_M)}}
 
 
 def _binned_recall(values, hit_scores, bins, label, thresholds) -> dict:
     return {label(lo, hi): _recall(hit_scores[(values >= lo) & (values < hi)], thresholds)
             for lo, hi in bins}
+
+
+def _range_occlusion_recall(range_m, occluded, hit_scores, thresholds) -> dict:
+    """``{range bin: {occlusion level: recall}}`` (:func:`_recall` of each cell)."""
+    return {_range_label(lo, hi): {
+        str(level): _recall(hit_scores[(range_m >= lo) & (range_m < hi) & (occluded == level)],
+                            thresholds) for level in OCCLUSION_LEVELS}
+        for lo, hi in _pairs(RANGE_BINS_M)}
+
+
+def cell_recall(recall: dict, range_m, occluded, threshold: str, min_gt: int = MIN_CELL_GT):
+    """Per GT box, the recall at ``threshold`` (a key such as ``"0.1"``) of its range x
+    occlusion cell of a group's ``recall`` report (docs/detection_errors.md); a cell with fewer
+    than ``min_gt`` boxes falls back on the range bin, an empty range bin on the group's recall."""
+    range_m = np.asarray(range_m, dtype=np.float64).reshape(-1)
+    occluded = np.asarray(occluded, dtype=np.int64).reshape(-1)
+    out = np.full(len(range_m), recall['all']['recall'][threshold] or 0.0, dtype=np.float64)
+    for label, cells in recall['by_range_and_occlusion'].items():
+        lo, hi = (float(v) for v in label.split('-'))
+        in_bin = (range_m >= lo) & (range_m < hi)
+        row = recall['by_range_m'][label]
+        if row['n']:
+            out[in_bin] = row['recall'][threshold]
+        for level, cell in cells.items():
+            if cell['n'] >= min_gt:
+                out[in_bin & (occluded == int(level))] = cell['recall'][threshold]
+    return out
 
 
 def _pairs(edges):
@@ -225,37 +269,51 @@ def _collect(frames, matcher: Matcher):
         det['gt_groups'].append(gt_group)
         for name, values in (('ate_m', ate), ('longitudinal_m', lon), ('lateral_m', lat),
                              ('aoe_rad', yaw_errors_rad(d_boxes[:, 6], g_boxes[:, 6], period)),
-                             ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes))):
+                             ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes)),
+                             ('gt_range_m', np.hypot(g_boxes[:, 0], g_boxes[:, 1]))):
             column = np.full(num_det, np.nan)
             column[tp] = values
             det[name].append(column)
         located = f.lidar_to_world is not None and scene is not None
         det['world_xy'].append(apply_transform(f.lidar_to_world, f.det_boxes[:, :3])[:, :2]
                                if located else np.full((num_det, 2), np.nan))
+        det['range_m'].append(np.hypot(f.det_boxes[:, 0], f.det_boxes[:, 1]))
+        det['bearing_deg'].append(np.degrees(np.arctan2(f.det_boxes[:, 1], f.det_boxes[:, 0])))
+        det['object'].append(np.full(num_det, None, dtype=object) if not tp.any() else
+                             np.where(tp, gt['object'][-1][np.maximum(match.det_gt, 0)], None))
         det['scene'].append(np.full(num_det, scene, dtype=object))
         det['position'].append(np.full(num_det, pos))
     return _concat(gt), _concat(det), set(order.values())
 
 
 # ---------------------------------------------------------------- persistence
-def miss_persistence(objects, positions, hit_scores, threshold) -> dict:
+def miss_persistence(objects, positions, hit_scores, threshold, expected_hit=None) -> dict:
     """Per GT object (``scene:track id``): runs of misses over consecutive key frames of its scene
     in which it is labelled (a frame without its label ends a run), and the chance of a miss
-    after a miss and after a detection."""
+    after a miss and after a detection. ``expected_hit`` (per GT box, e.g. its recall cell's
+    :func:`cell_recall`) adds what independent misses at those chances would give: the expected
+    never-detected share, and over the objects detected at least once the miss chance after a
+    miss against its expectation (their excess is the persistence a range / occlusion recall
+    does not explain)."""
+    expected_hit = np.full(len(objects), np.nan) if expected_hit is None else expected_hit
     seen = defaultdict(list)
-    for obj, pos, score in zip(objects, positions, hit_scores):
+    for obj, pos, score, p_hit in zip(objects, positions, hit_scores, expected_hit):
         if obj is not None:
-            seen[obj].append((int(pos), bool(score >= threshold)))
+            seen[obj].append((int(pos), bool(score >= threshold), float(p_hit)))
     runs, after = Counter(), {True: [0, 0], False: [0, 0]}     # hit -> [pairs, misses next]
     never = 0
+    expected_never, detected_pairs = [], []     # per object; (missed next, expected miss next)
     for track in seen.values():
         track.sort()
-        never += not any(hit for _, hit in track)
+        never += not any(hit for _, hit, _ in track)
+        expected_never.append(np.prod([1.0 - p for _, _, p in track]))
         run = 0
-        for k, (pos, hit) in enumerate(track):
+        for k, (pos, hit, p_hit) in enumerate(track):
             if k and pos == track[k - 1][0] + 1:
                 after[track[k - 1][1]][0] += 1
                 after[track[k - 1][1]][1] += not hit
+                if not track[k - 1][1] and any(h for _, h, _ in track):
+                    detected_pairs.append((not hit, 1.0 - p_hit))
             elif run:                                  # a gap ends the run
                 runs[run] += 1
                 run = 0
@@ -265,12 +323,45 @@ def miss_persistence(objects, positions, hit_scores, threshold) -> dict:
         if run:
             runs[run] += 1
     lengths = np.repeat(list(runs), list(runs.values())) if runs else np.array([])
+    pairs = np.array(detected_pairs, dtype=np.float64).reshape(-1, 2)
+    expected = {
+        'expected_never_detected': _finite_mean(expected_never),
+        'detected_objects': {'pairs_after_miss': len(pairs),
+                             'p_miss_after_miss': _mean(pairs[:, 0]),
+                             'expected_p_miss_after_miss': _finite_mean(pairs[:, 1])}}
     return {'objects': len(seen), 'never_detected': never / len(seen) if seen else None,
             'miss_runs': {str(k): runs[k] for k in sorted(runs)},
             'mean_miss_run': _mean(lengths),
             'pairs_after_miss': after[False][0], 'pairs_after_hit': after[True][0],
             'p_miss_after_miss': after[False][1] / after[False][0] if after[False][0] else None,
-            'p_miss_after_hit': after[True][1] / after[True][0] if after[True][0] else None}
+            'p_miss_after_hit': after[True][1] / after[True][0] if after[True][0] else None,
+            **expected}
+
+
+def _finite_mean(values):
+    values = np.asarray(values, dtype=np.float64)
+    return _mean(values) if len(values) and np.isfinite(values).all() else None
+
+
+def tp_score_object_share(objects, scores) -> dict:
+    """Share of the TP scores' variance that lies between GT objects (one-way ANOVA intraclass
+    correlation ICC(1) over the objects with 2+ TPs): 0, every detection scores independently;
+    1, an object keeps its score."""
+    by_object = defaultdict(list)
+    for obj, score in zip(objects, scores):
+        if obj is not None:
+            by_object[obj].append(float(score))
+    groups = [np.array(v) for v in by_object.values() if len(v) >= 2]
+    n = sum(len(g) for g in groups)
+    if len(groups) < 2 or n <= len(groups):
+        return {'objects': len(groups), 'tps': n, 'object_share': None}
+    grand = np.concatenate(groups).mean()
+    ms_between = sum(len(g) * (g.mean() - grand) ** 2 for g in groups) / (len(groups) - 1)
+    ms_within = sum(((g - g.mean()) ** 2).sum() for g in groups) / (n - len(groups))
+    k = (n - sum(len(g) ** 2 for g in groups) / n) / (len(groups) - 1)   # mean group size
+    icc = (ms_between - ms_within) / (ms_between + (k - 1) * ms_within) \
+        if ms_between + (k - 1) * ms_within > 0 else 0.0
+    return {'objects': len(groups), 'tps': n, 'object_share': float(np.clip(icc, 0.0, 1.0))}
 
 
 def fp_repeats(det, frame_keys: set, cls, threshold, radius_m=PERSISTENCE_RADIUS_M) -> dict:
@@ -315,12 +406,21 @@ def _class_report(gt, det, frame_keys, cls, thresholds, persistence_radius_m) ->
         'by_score_bin': {_range_label(lo, hi): {
             c: int(np.sum((fp_category == c) & _in_score_bin(fp_scores, lo, hi)))
             for c in FP_CATEGORIES} for lo, hi in score_bins(thresholds)}}
+    false_positives['by_bearing_deg'] = {
+        'edges': list(BEARING_BINS_DEG),
+        'counts': np.histogram(det['bearing_deg'][mine][is_fp], BEARING_BINS_DEG)[0].tolist()}
+    range_m = det['range_m'][mine]
     histograms = {'tp': np.histogram(scores[~is_fp], HISTOGRAM_EDGES)[0].tolist(),
                   'fp': np.histogram(fp_scores, HISTOGRAM_EDGES)[0].tolist()}
+    for name, kind in (('tp', ~is_fp), ('fp', is_fp)):
+        histograms[f'{name}_by_range_m'] = {_range_label(lo, hi): np.histogram(
+            scores[kind & (range_m >= lo) & (range_m < hi)], HISTOGRAM_EDGES)[0].tolist()
+            for lo, hi in _pairs(RANGE_BINS_M)}
     repeats = {_key(t): fp_repeats(det, frame_keys, cls, t, persistence_radius_m)
                for t in thresholds}
+    tp_scores = tp_score_object_share(det['object'][mine][~is_fp], scores[~is_fp])
     return dict(summary=summary, false_positives=false_positives, histograms=histograms,
-                repeats=repeats)
+                repeats=repeats, tp_scores=tp_scores)
 
 
 def _group_report(gt, det, g, thresholds) -> dict:
@@ -334,11 +434,14 @@ def _group_report(gt, det, g, thresholds) -> dict:
         'by_occlusion': {str(level): _recall(hits[occluded == level], thresholds)
                          for level in OCCLUSION_LEVELS},
         'by_lidar_points': _binned_recall(gt['lidar_points'][mask], hits,
-                                          _pairs(LIDAR_POINT_BINS), _points_label, thresholds)}
+                                          _pairs(LIDAR_POINT_BINS), _points_label, thresholds),
+        'by_range_and_occlusion': _range_occlusion_recall(gt['range_m'][mask], occluded, hits,
+                                                          thresholds)}
     tp_of_group = det['gt_groups'][:, g]
     tp_errors = {_key(t): _tp_errors(det, tp_of_group & (det['score'] >= t)) for t in thresholds}
-    miss_runs = {_key(t): miss_persistence(gt['object'][mask], gt['position'][mask], hits, t)
-                 for t in thresholds}
+    miss_runs = {_key(t): miss_persistence(
+        gt['object'][mask], gt['position'][mask], hits, t,
+        cell_recall(recall, gt['range_m'][mask], occluded, _key(t))) for t in thresholds}
     return dict(recall=recall, tp_errors=tp_errors, miss_runs=miss_runs)
 
 
@@ -358,7 +461,8 @@ def analyze_matching(frames, matcher: Matcher, thresholds=SCORE_THRESHOLDS,
         'score_histograms': {'edges': list(HISTOGRAM_EDGES),
                              **{c: r['histograms'] for c, r in classes.items()}},
         'persistence': {'miss_runs': {name: r['miss_runs'] for name, r in groups.items()},
-                        'fp_repeats': {c: r['repeats'] for c, r in classes.items()}}}
+                        'fp_repeats': {c: r['repeats'] for c, r in classes.items()},
+                        'tp_scores': {c: r['tp_scores'] for c, r in classes.items()}}}
 
 
 def key_frame_step_s(frames) -> float | None:
@@ -386,6 +490,7 @@ def detection_error_report(frames, matchers=(Matcher(),), thresholds=SCORE_THRES
             'range_bins_m': [_range_label(lo, hi) for lo, hi in _pairs(RANGE_BINS_M)],
             'lidar_point_bins': [_points_label(lo, hi) for lo, hi in _pairs(LIDAR_POINT_BINS)],
             'occlusion_levels': list(OCCLUSION_LEVELS),
+            'min_cell_gt': MIN_CELL_GT,
             'barrier_kind_length_bins_m': {k: [lo, None if np.isinf(hi) else hi]
                                            for k, lo, hi in BARRIER_KIND_LENGTH_BINS_M},
             'yaw_period_rad': dict(YAW_PERIOD_RAD),
