@@ -20,7 +20,8 @@ SPLITS = ('train', 'val', 'test', 'all')
 
 @dataclass
 class FrameData:
-    """One key frame: its boxes (KITTI camera order ``x y z h w l ry``, bottom centres)."""
+    """One key frame: its boxes (KITTI camera order ``x y z h w l ry``, bottom centres); boxes
+    read from labels also have their ``track_0`` ids (-1: none) and ``occluded`` levels."""
 
     frame_id: str
     timestamp_s: float
@@ -29,6 +30,8 @@ class FrameData:
     boxes_cam: np.ndarray
     classes: np.ndarray
     scores: np.ndarray
+    object_ids: np.ndarray | None = None
+    occluded: np.ndarray | None = None
 
 
 @dataclass
@@ -121,14 +124,20 @@ def read_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
     class dropped), and its ground truth (:func:`select_ground_truth`)."""
     seq = root.scenes()[scene]
     stamp = dict(zip(seq.frame_ids, seq.timestamps_s))
-    frames = []
+    frames, from_labels = [], pred_dir is None and detections is None
     for frame_id in frame_ids:
-        objs = [o for o in frame_objects(root, frame_id, pred_dir, detections)
-                if o.cls != IGNORE_CLASS]
+        every = frame_objects(root, frame_id, pred_dir, detections)
+        keep = [i for i, o in enumerate(every) if o.cls != IGNORE_CLASS]
+        objs = [every[i] for i in keep]
+        ids = occluded = None
+        if from_labels:
+            track = root.track_ids(frame_id, len(every))
+            ids = track[keep] if track is not None else np.full(len(keep), -1, dtype=np.int64)
+            occluded = np.array([o.occluded for o in objs], dtype=np.int64)
         frames.append(FrameData(
             frame_id, float(stamp[frame_id]), root.calib(frame_id), root.pose(frame_id),
             np.array([o.box_cam for o in objs]).reshape(-1, 7),
             np.array([o.cls for o in objs], dtype=object),
-            np.array([1.0 if o.score is None else o.score for o in objs])))
+            np.array([1.0 if o.score is None else o.score for o in objs]), ids, occluded))
     gt, note = select_ground_truth(root, scene, frame_ids, all_gt)
     return SceneData(scene, frames, gt, [note] if note else [])

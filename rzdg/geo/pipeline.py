@@ -26,6 +26,7 @@ from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_trackl
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
 from rzdg.geo.poses import smooth_poses
+from rzdg.sim.detector_model import load_detector_model, simulate_scene_detections
 from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
@@ -87,12 +88,15 @@ def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
                noise: NoiseConfig | None = None, all_gt: bool = False,
                heading_q: float = 0.0, detections: dict | None = None) -> SceneData:
     """A scene as :func:`rzdg.datasets.scenes.read_scene` reads it, with the simulated noise
-    (:mod:`rzdg.sim.noise`) and the heading smoothing applied."""
+    (:mod:`rzdg.sim.noise`; a measured detector model, :mod:`rzdg.sim.detector_model`, on the
+    whole scene at its recorded poses) and the heading smoothing applied."""
     data = read_scene(root, scene, frame_ids, pred_dir, detections, all_gt)
+    if noise is not None and noise.detector_errors:
+        simulate_scene_detections(data, load_detector_model(noise.detector_errors), noise.seed)
     poses = scene_poses(root, scene, frame_ids, noise, heading_q)
     for frame in data.frames:
         frame.pose = poses[frame.frame_id]
-        if noise is not None and noise.affects_boxes:
+        if noise is not None and noise.affects_boxes_apriori:
             frame.boxes_cam, frame.classes, frame.scores, _ = noisy_detections(
                 frame.boxes_cam, frame.classes, noise, frame.frame_id)
     return data

@@ -5,18 +5,31 @@ and Poisson false positives; the ego pose can get GNSS/INS noise (the paper's si
 position, 2 degrees heading).  Everything is seeded per
 (seed, frame id), so a frame's noise does not depend on which other frames are processed.
 
+That box noise is a-priori; ``detector_errors`` (a ``tools/analyze_detections.py`` report)
+replaces it by the model measured from a detector, :mod:`rzdg.sim.detector_model`, applied per
+scene (misses and false positives persist across key frames); preset ``pointpillars`` reads
+the committed report of the shipped PointPillars.
+
 Spec strings (``tools/geoloc.py --noise``): a preset name, ``key=value`` pairs, or both, comma
-separated, e.g. ``detector``, ``detector,seed=3``, ``pos_std_m=0.1,miss_prob=0.2``.
+separated, e.g. ``detector``, ``detector,seed=3``, ``pos_std_m=0.1,miss_prob=0.2``,
+``pointpillars,sim_pose``, ``detector_errors=work/errors.json``.
 """
 from __future__ import annotations
 
 import zlib
 from dataclasses import asdict, dataclass, fields, replace
+from pathlib import Path
 
 import numpy as np
 
 from rzdg.datasets.readers import CLASSES
 from rzdg.structures.frames import Pose
+
+# the shipped PointPillars' detection errors on tuning seed 7 (README "Measured detector noise")
+POINTPILLARS_ERRORS = (Path(__file__).resolve().parents[2] / 'benchmarks' / 'results'
+                       / 'detector_errors_pointpillars.json')
+_APRIORI_BOX_FIELDS = ('pos_std_m', 'pos_std_per_m', 'yaw_std_deg', 'dim_std_rel', 'miss_prob',
+                       'miss_prob_per_m', 'fp_per_frame')
 
 
 @dataclass(frozen=True)
@@ -36,12 +49,23 @@ class NoiseConfig:
     pose_pos_std_m: float = 0.0     # GNSS horizontal noise (each axis)
     pose_heading_std_deg: float = 0.0
     seed: int = 0
+    detector_errors: str = ''       # a tools/analyze_detections.py report: the measured model
+
+    def __post_init__(self):
+        if self.detector_errors and self.affects_boxes_apriori:
+            raise ValueError('noise: detector_errors (the measured detector model) replaces the '
+                             f'a-priori box noise; drop {list(_APRIORI_BOX_FIELDS)}')
+        if self.seed < 0:
+            raise ValueError(f'noise seed must be >= 0, got {self.seed}')
+
+    @property
+    def affects_boxes_apriori(self) -> bool:
+        """The per-frame box noise of :func:`noisy_detections` is on."""
+        return any(getattr(self, f) for f in _APRIORI_BOX_FIELDS)
 
     @property
     def affects_boxes(self) -> bool:
-        return any(getattr(self, f) for f in ('pos_std_m', 'pos_std_per_m', 'yaw_std_deg',
-                                              'dim_std_rel', 'miss_prob', 'miss_prob_per_m',
-                                              'fp_per_frame'))
+        return self.affects_boxes_apriori or bool(self.detector_errors)
 
     @property
     def affects_poses(self) -> bool:
@@ -69,10 +93,14 @@ class NoiseConfig:
             if key not in names:
                 raise ValueError(f'unknown noise parameter {key!r}; expected one of '
                                  f'{sorted(names)}')
+            if key == 'detector_errors':
+                cfg = replace(cfg, detector_errors=value)
+                continue
             try:
-                cfg = replace(cfg, **{key: int(value) if key == 'seed' else float(value)})
+                number = int(value) if key == 'seed' else float(value)
             except ValueError:
                 raise ValueError(f'noise parameter {key}={value!r} is not a number') from None
+            cfg = replace(cfg, **{key: number})
         return cfg
 
 
@@ -85,6 +113,9 @@ PRESETS = {
     'sim_pose': dict(pose_pos_std_m=0.02, pose_heading_std_deg=2.0),
 }
 PRESETS['detector+sim_pose'] = {**PRESETS['detector'], **PRESETS['sim_pose']}
+# measured from the shipped PointPillars (rzdg.sim.detector_model)
+PRESETS['pointpillars'] = dict(detector_errors=str(POINTPILLARS_ERRORS))
+PRESETS['pointpillars+sim_pose'] = {**PRESETS['pointpillars'], **PRESETS['sim_pose']}
 
 # footprint templates of false positives (h, w, l in m)
 _FP_DIMS = {'road_beacon': (1.0, 0.3, 0.3), 'barrier': (1.0, 0.3, 1.6)}
