@@ -23,11 +23,19 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
    tuning seed's data (``rzdg.geo.config.GEO_TUNING_SEED``) to choose
    ``confidence.min_confidence`` in configs/geoloc/default.py.
 
+4. ``--validate-noise SPEC``: is a measured detector model (``--noise pointpillars``,
+   :mod:`rzdg.sim.detector_model`) as hard for geo-localization as the detector it was measured
+   from?  On the key frames of ``--pred``, F1 @ 1 m of the detector's predictions against that
+   of the GT boxes with the modelled noise (mean over ``--noise-seeds`` seeds), for the default
+   pipeline and its LF / WA fusions; ``--json`` writes both (and the noise-free GT boxes' F1).
+
     python tools/benchmark_geo.py [--source sim|synth] [--regime sim|real|both] [--scenes 8]
         [--seed 1000] [--data ROOT --split val] [--json out.json]
         [--speed-only] [--speed-json benchmarks/results/geo_speed.json]
     python tools/benchmark_geo.py --data ROOT [--split val] --pred DIR --sweep-confidence
         [--config configs/geoloc/default.py] --json sweep.json --png sweep.png
+    python tools/benchmark_geo.py --data ROOT [--split val] --pred DIR \
+        --validate-noise pointpillars [--noise-seeds 5] --json validation.json
 """
 from __future__ import annotations
 
@@ -43,6 +51,7 @@ import shlex  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
+from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -82,6 +91,9 @@ DENSITIES = {
 }
 # ours, and the paper's pipeline (configs/geoloc/); the sweeps override fusion and transform
 PIPELINES = {'default': DEFAULT_CONFIG, 'paper': PAPER_CONFIG}
+# --validate-noise: the default pipeline and the paper's fusions in it
+VALIDATION_PIPELINES = {'default': {}, 'lf': dict(fusion='lf'), 'wa': dict(fusion='wa')}
+VALIDATION_BAR_F1 = 0.05
 
 
 def synth_dataset(folder, regime: str, scenes: int, seed: int, **overrides) -> Path:
@@ -111,6 +123,85 @@ def load_all(root, split: str, noise, heading_q: float = 0.0, pred_dir=None) -> 
     data = RZDGRoot(root)
     return [load_scene(data, s, f, pred_dir, noise=noise, heading_q=heading_q)
             for s, f in scene_key_frames(data, split, pred_dir).items()]
+
+
+def labels_of_prediction_frames(root, split: str, pred_dir, noise, heading_q: float) -> list:
+    """The GT boxes (labels, with ``noise``) of the key frames that have a prediction file."""
+    data = RZDGRoot(root)
+    return [load_scene(data, s, f, None, noise=noise, heading_q=heading_q)
+            for s, f in scene_key_frames(data, split, pred_dir).items()]
+
+
+def _f1_row(r: dict) -> dict:
+    return {**{k: r[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp', 'fn')},
+            'per_class_f1': {c: m['f1'] for c, m in r['per_class'].items()}}
+
+
+def validate_noise(root, split: str, pred_dir, spec, seeds=range(5),
+                   pipelines=VALIDATION_PIPELINES, bar_f1: float = VALIDATION_BAR_F1) -> dict:
+    """Section 4 of the module doc: per pipeline the predictions' F1, the modelled noise's F1
+    per seed and their mean, the gap and whether it is within ``bar_f1``."""
+    noise = NoiseConfig.parse(spec)
+    if noise is None or not noise.detector_errors:
+        raise ValueError(f'--validate-noise needs a measured detector model (detector_errors, '
+                         f'e.g. pointpillars), got {spec!r}')
+    base = load_geoloc_config(DEFAULT_CONFIG)
+    heading_q = base['headings']['smooth_q']
+    real_scenes = load_all(root, split, None, heading_q, pred_dir)
+    gt_scenes = labels_of_prediction_frames(root, split, pred_dir, None, heading_q)
+    simulated = {seed: labels_of_prediction_frames(root, split, pred_dir,
+                                                   replace(noise, seed=seed), heading_q)
+                 for seed in seeds}
+    rows = {}
+    for name, overrides in pipelines.items():
+        cfg = load_geoloc_config(base, **overrides)
+        real = _f1_row(score(real_scenes, cfg))
+        sims = {seed: _f1_row(score(scenes, cfg)) for seed, scenes in simulated.items()}
+        f1 = np.array([r['f1'] for r in sims.values()])
+        classes = real['per_class_f1']
+        rows[name] = dict(
+            fusion=cfg['fusion']['method'], predictions=real,
+            simulated=dict(
+                f1_mean=float(f1.mean()), f1_std=float(f1.std()),
+                precision_mean=float(np.mean([r['precision'] for r in sims.values()])),
+                recall_mean=float(np.mean([r['recall'] for r in sims.values()])),
+                per_class_f1_mean={c: float(np.mean([r['per_class_f1'].get(c, 0.0)
+                                                     for r in sims.values()]))
+                                   for c in classes},
+                per_seed={str(seed): r for seed, r in sims.items()}),
+            gt_boxes_f1=score(gt_scenes, cfg)['f1'],
+            f1_gap=float(f1.mean() - real['f1']),
+            within_bar=bool(abs(f1.mean() - real['f1']) <= bar_f1))
+    return dict(noise=noise.as_dict(), seeds=list(seeds), bar_f1=bar_f1,
+                num_frames=sum(len(s.frames) for s in real_scenes), pipelines=rows)
+
+
+def noise_validation(args, argv: list) -> dict:
+    """``--validate-noise``: :func:`validate_noise`, printed and written with its provenance."""
+    result = validate_noise(args.data, args.split, args.pred, args.validate_noise,
+                            range(args.noise_seeds))
+    errors_json = json.loads(Path(result['noise']['detector_errors']).read_text())
+    report = dict(command='python tools/benchmark_geo.py ' + shlex.join(argv),
+                  data=str(args.data), split=args.split, pred_dir=str(args.pred),
+                  data_seed=data_seed(args.data), commit=git_commit(REPO),
+                  machine=machine_description(),
+                  detector_errors=dict(path=result['noise']['detector_errors'],
+                                       **{k: errors_json.get(k) for k in (
+                                           'data_root', 'pred_dir', 'split', 'seed', 'commit')}),
+                  **result)
+    print(f"{'pipeline':8s} {'fusion':7s} {'pred F1':>8s} {'sim F1':>14s} {'gap':>7s} "
+          f"{'GT F1':>6s}  per class F1 pred / sim")
+    for name, r in result['pipelines'].items():
+        sim = r['simulated']
+        per_class = ', '.join(f"{c} {f:.3f} / {sim['per_class_f1_mean'][c]:.3f}"
+                              for c, f in r['predictions']['per_class_f1'].items())
+        print(f"{name:8s} {r['fusion']:7s} {r['predictions']['f1']:8.3f} "
+              f"{sim['f1_mean']:7.3f}±{sim['f1_std']:.3f} {r['f1_gap']:+7.3f} "
+              f"{r['gt_boxes_f1']:6.3f}  {per_class}"
+              f"{'' if r['within_bar'] else f'  (outside the {VALIDATION_BAR_F1} bar)'}")
+    if args.json:
+        atomic_dump_json(args.json, report)
+    return report
 
 
 def data_seed(root) -> int | None:
@@ -265,6 +356,11 @@ def main(argv=None):
     parser.add_argument('--sweep-step', type=float, default=0.02,
                         help='threshold step of the sweep, from 0 to 1')
     parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
+    parser.add_argument('--validate-noise', metavar='SPEC',
+                        help='with --data and --pred: F1 of the predictions against that of the '
+                             'GT boxes with this measured detector model (e.g. pointpillars)')
+    parser.add_argument('--noise-seeds', type=int, default=5,
+                        help='seeds of the modelled noise in --validate-noise (F1 averaged)')
     parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
                                              '(e.g. benchmarks/results/geo_speed.json)')
     args = parser.parse_args(argv)
@@ -272,8 +368,12 @@ def main(argv=None):
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')
         return confidence_sweep(args, sys.argv[1:] if argv is None else list(argv))
+    if args.validate_noise:
+        if not (args.data and args.pred):
+            parser.error('--validate-noise needs --data and --pred')
+        return noise_validation(args, sys.argv[1:] if argv is None else list(argv))
     if args.pred or args.png:
-        parser.error('--pred and --png go with --sweep-confidence')
+        parser.error('--pred and --png go with --sweep-confidence or --validate-noise')
     source = args.source
     if source is None:
         source = 'sim' if importlib.util.find_spec('rzdg.sim') is not None else 'synth'
