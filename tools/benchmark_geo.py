@@ -8,9 +8,11 @@
    and commit (``benchmarks/results/geo_speed.json``).
 2. Accuracy: precision / recall / F1 at 1 m of every fusion x transform combination, for the
    default pipeline (world-frame tracker, smoothed headings) and the paper's (sensor-frame
-   AB3DMOT settings, raw headings), under three conditions: GT boxes with exact poses, GT boxes
-   with the paper's simulated GNSS/INS noise (20 mm, 2 degrees heading, white), and simulated
-   detector noise on top; at 10 Hz key frames (the paper's sim) and 2 Hz (its real data).
+   AB3DMOT settings, raw headings), under four conditions: GT boxes with exact poses, GT boxes
+   with the paper's simulated GNSS/INS noise (20 mm, 2 degrees heading, white), and on top the
+   a-priori ``detector`` noise or the one measured from the shipped PointPillars
+   (``pointpillars``, :mod:`rzdg.sim.detector_model`); at 10 Hz key frames (the paper's sim) and
+   2 Hz (its real data).
 
 Scenes come from the simulator :mod:`rzdg.sim` (default when installed; generated noise-free,
 the noise is added when loading) or from :mod:`rzdg.sim.synth` (``--source synth``), seeded
@@ -83,6 +85,7 @@ CONDITIONS = {
     'gt': None,
     'gt+pose': NoiseConfig.parse('sim_pose'),
     'det+pose': NoiseConfig.parse('detector+sim_pose'),
+    'pp+pose': NoiseConfig.parse('pointpillars+sim_pose'),
 }
 # detection densities of the speed test: synthetic drives with denser or sparser roadwork
 DENSITIES = {

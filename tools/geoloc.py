@@ -46,8 +46,11 @@ def parse_args(argv=None):
     p.add_argument('--all-gt', action='store_true',
                    help='evaluate against every surveyed object, not only those in the frames')
     p.add_argument('--noise', help='simulated noise on the boxes / poses: a preset '
-                                   '(detector, sim_pose, detector+sim_pose) and/or key=value '
-                                   'pairs, comma separated (see rzdg/sim/noise.py)')
+                                   '(detector, sim_pose, detector+sim_pose; pointpillars: '
+                                   'measured from the shipped PointPillars, with --boxes gt) '
+                                   'and/or key=value pairs (detector_errors=REPORT.json: a '
+                                   'tools/analyze_detections.py report), comma separated (see '
+                                   'rzdg/sim/noise.py)')
     p.add_argument('--heading-q', type=float,
                    help='smooth the GNSS/INS headings with this yaw-acceleration noise '
                         "(rad^2/s^3, rzdg/geo/poses.py; default: the config's); 0: raw "
