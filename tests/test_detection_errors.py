@@ -167,8 +167,10 @@ def test_what_a_detector_error_model_reads(centre):
     """Range x occlusion recall, TP errors and score histograms by range, FP bearings, and the
     between-object share of TP scores."""
     cells = centre['recall']['barrier']['by_range_and_occlusion']
-    assert cells['0-10']['0'] == {'n': 2, 'recall': dict.fromkeys(['0.1', '0.2', '0.5', '0.7'], 0.0)}
-    assert (cells['10-20']['0']['n'], cells['10-20']['2']['n'], cells['20-30']['2']['n']) == (1, 2, 1)
+    assert cells['0-10']['0'] == {'n': 2, 'recall': dict.fromkeys(['0.1', '0.2', '0.5', '0.7'],
+                                                                 0.0)}
+    assert (cells['10-20']['0']['n'], cells['10-20']['2']['n'],
+            cells['20-30']['2']['n']) == (1, 2, 1)
     assert _recalls(cells['20-30']['2']) == [1, 1, 1, 0]            # the fence at 0.62
     # at 0.7: the 10-20 m bin 3 of 3, 20-30 m 0 of 1, the group 3 of 6; nothing beyond 30 m
     ranges, occluded = [10.2, 2.8, 20.2, 75.0], [0, 0, 2, 0]
