@@ -2,6 +2,8 @@
 
     python tools/train.py CONFIG [--work-dir DIR] [--resume [CKPT]] [--amp]
         [--cfg-options k=v ...] [--launcher none|pytorch|slurm|mpi]
+
+Before the Runner starts it checks the splits and the GT sampler's classes.
 """
 from __future__ import annotations
 
@@ -93,6 +95,17 @@ def check_splits(cfg: Config, loops):
         raise SystemExit(f'error: {err}') from None
 
 
+def check_gt_samplers(cfg: Config):
+    """Stop, naming the class, its entries through each filter and the fix, if a GT sampler of
+    the train pipeline keeps no entry of a class it samples (mmdet3d's ObjectSample would fail
+    in the first batch)."""
+    from rzdg.datasets.sampler_check import GTSamplerError, check_config_gt_samplers
+    try:
+        check_config_gt_samplers(cfg)
+    except GTSamplerError as err:
+        raise SystemExit(f'error: {err}') from None
+
+
 def use_cpu_collectives(cfg: Config):
     """nccl needs CUDA: on a CPU-only machine distributed runs use gloo."""
     import torch
@@ -110,6 +123,7 @@ def main(argv=None):
     if warning:
         print(f'WARNING: {warning}', file=sys.stderr, flush=True)
     check_splits(cfg, ('train', 'val'))
+    check_gt_samplers(cfg)
     runner = Runner.from_cfg(cfg)
     runner.train()
 
