@@ -237,7 +237,9 @@ def test_train_then_test_through_tools(name, native_test_scale, sim_set, tmp_pat
     config = str(REPO / 'configs' / f'{name}.py')
     opts = _small_run_options(name, sim_set, native_test_scale)
     work_dir = tmp_path / 'work'
-    _load_tool('train').main([config, '--work-dir', str(work_dir), '--cfg-options', *opts])
+    # --force: no memory-check step measurement (tests/test_pretrain_checks.py tests it)
+    _load_tool('train').main([config, '--work-dir', str(work_dir), '--force',
+                              '--cfg-options', *opts])
     checkpoint = work_dir / 'iter_2.pth'
     assert checkpoint.is_file()
     assert (work_dir / 'last_checkpoint').read_text().strip().endswith('iter_2.pth')

@@ -5,7 +5,8 @@ resident memory at a few batch sizes, written to benchmarks/results/cpu_step.jso
         [--batches 1 2] [--iters 3] [--out benchmarks/results/cpu_step.json]
 
 tools/train.py reads the file to warn, before a GPU-sized config starts on a machine without
-CUDA, how much memory and time per iteration its batch would need here. Each batch size runs in
+CUDA, how much memory and time per iteration its batch would need here, and its memory check
+(rzdg/utils/memory_check.py) uses it instead of measuring a step itself. Each batch size runs in
 its own process (rzdg/utils/step_cost.py: peak RSS is per process); the first iteration is
 warm-up and not timed.
 """

@@ -1,9 +1,10 @@
 """Train a detector or segmenter with mmengine's Runner (mmdet3d / mmseg style).
 
-    python tools/train.py CONFIG [--work-dir DIR] [--resume [CKPT]] [--amp]
+    python tools/train.py CONFIG [--work-dir DIR] [--resume [CKPT]] [--amp] [--force]
         [--cfg-options k=v ...] [--launcher none|pytorch|slurm|mpi]
 
-Before the Runner starts it checks the splits and the GT sampler's classes.
+Before the Runner starts it checks the splits, the GT sampler's classes and, on a machine
+without CUDA, whether a training step of the config's batch fits in the available memory.
 """
 from __future__ import annotations
 
@@ -63,6 +64,9 @@ def parse_args(argv=None):
                         help='scale the learning rate with the total batch size')
     parser.add_argument('--resume', nargs='?', type=str, const='auto',
                         help='resume from CKPT, or from the latest checkpoint of the work dir')
+    parser.add_argument('--force', action='store_true',
+                        help='skip the memory check on CPU: train even if a step of the batch '
+                             'would not fit in the available memory')
     add_common_args(parser)
     return finish_args(parser.parse_args(argv))
 
@@ -106,6 +110,35 @@ def check_gt_samplers(cfg: Config):
         raise SystemExit(f'error: {err}') from None
 
 
+def check_memory(cfg: Config, args):
+    """On a machine without CUDA, stop if a training step of the config's batch would not fit
+    in the available memory (the kernel would kill it without a message); else print the
+    estimate and the time per iteration. See rzdg/utils/memory_check.py."""
+    import torch
+    if torch.cuda.is_available() or cfg.launcher != 'none':
+        return
+    if args.force:
+        print('memory check: skipped (--force)', flush=True)
+        return
+    from rzdg.utils import memory_check
+    from rzdg.utils.step_cost import StepMeasurementError
+    # cpu_step.json measured the config as written: not with --cfg-options changes
+    cost = memory_check.cost_from_step_file(args.config) if args.cfg_options is None else None
+    if cost is None:
+        print('memory check: measuring one training step at batch 1 in a child process',
+              flush=True)
+        try:
+            cost = memory_check.measure_step_cost(cfg)
+        except StepMeasurementError as err:
+            raise SystemExit(f'error: {err}\n(--force skips the memory check)') from None
+    try:
+        estimate = memory_check.check_memory(cfg, args.config, cost,
+                                             memory_check.available_memory_gib())
+    except memory_check.MemoryCheckError as err:
+        raise SystemExit(f'error: {err}') from None
+    print(f'memory check: {estimate}', flush=True)
+
+
 def use_cpu_collectives(cfg: Config):
     """nccl needs CUDA: on a CPU-only machine distributed runs use gloo."""
     import torch
@@ -124,6 +157,7 @@ def main(argv=None):
         print(f'WARNING: {warning}', file=sys.stderr, flush=True)
     check_splits(cfg, ('train', 'val'))
     check_gt_samplers(cfg)
+    check_memory(cfg, args)
     runner = Runner.from_cfg(cfg)
     runner.train()
 

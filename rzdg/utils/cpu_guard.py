@@ -11,7 +11,7 @@ REPO = Path(__file__).resolve().parents[2]
 CPU_STEP_FILE = REPO / 'benchmarks' / 'results' / 'cpu_step.json'
 
 
-def _linear(rows, key, batch):
+def value_at_batch(rows, key, batch):
     """``key`` at ``batch`` on the line through the measured (batch, key) rows."""
     rows = sorted(rows, key=lambda r: r['batch'])
     if len(rows) == 1:
@@ -42,8 +42,8 @@ def gpu_sized_warning(cfg, config_path, cuda: bool, step_file: Path = CPU_STEP_F
         measured = json.loads(Path(step_file).read_text()).get(Path(config_path).name, {})
     if measured.get('rows'):
         rows = measured['rows']
-        gib = _linear(rows, 'peak_rss_gib', batch)
-        secs = _linear(rows, 's_per_iter', batch)
+        gib = value_at_batch(rows, 'peak_rss_gib', batch)
+        secs = value_at_batch(rows, 's_per_iter', batch)
         text.append(f'On this CPU ({measured["machine"]}) batch {batch} needs about {gib:.1f} '
                     f'GiB and {secs:.0f} s per iteration (measured at batch '
                     f'{", ".join(str(r["batch"]) for r in rows)}: {step_file.name}); this '
@@ -51,7 +51,8 @@ def gpu_sized_warning(cfg, config_path, cuda: bool, step_file: Path = CPU_STEP_F
                     + (', so the kernel would kill it without a message.' if
                        gib > machine_memory_gib() else '.'))
     else:
-        text.append('Its CPU cost is not measured (tools/benchmark_cpu_step.py).')
+        text.append(f'Its CPU cost is not in {step_file.name} (tools/benchmark_cpu_step.py '
+                    'measures it).')
     text.append(f'Use the CPU recipe instead: python tools/train.py '
                 f'{recipe.relative_to(REPO)}')
     return '\n  '.join(text)
