@@ -157,7 +157,7 @@ def test_memory_check_names_estimate_memory_largest_batch_and_cpu_recipe():
         check_memory(cfg, REAL, cost, available_gib=1.0)
     fits = check_memory(cfg, REAL, cost, available_gib=40.0)
     assert 'needs about 36.9 GiB' in fits and '40.0 GiB available' in fits
-    assert '134.4 s per iteration' in fits
+    assert 'Expected time: about 134.4 s per iteration' in fits
 
 
 class _RunnerReached(Exception):
@@ -195,7 +195,7 @@ def test_train_stops_when_the_step_does_not_fit_and_proceeds_when_it_does(
     with pytest.raises(_RunnerReached):
         train.main(argv)
     out = capsys.readouterr().out
-    assert 'memory check: a training step' in out and '48.0 s per iteration' in out
+    assert 'memory check: a training step' in out and 'about 48.0 s per iteration' in out
 
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '0.1')
     with pytest.raises(_RunnerReached):
@@ -222,9 +222,26 @@ def test_one_measured_step_of_a_small_config_fits_a_large_but_not_a_tiny_memory(
     from tools.train import build_config, parse_args
     config = 'configs/pointpillars_rzdg_sim_cpu.py'
     cfg = shrink_lidar_grid(retarget(build_config(parse_args([config])), str(sim_root)))
+    cfg.train_dataloader.num_workers = 2
+    before = cfg.to_dict()
     cost = memory_check.measure_step_cost(cfg)
+    assert cfg.to_dict() == before          # the child's changes (work dir, workers) stay there
     assert 0.2 < cost.base_gib < cost.peak_gib(1) < 8 and cost.s_per_iter(1) > 0
     assert cost.peak_gib(4) - cost.peak_gib(1) == pytest.approx(3 * cost.per_sample_gib)
     with pytest.raises(MemoryCheckError, match='Not even batch 1 fits'):
         check_memory(cfg, config, cost, available_gib=0.1)
-    assert 'per iteration' in check_memory(cfg, config, cost, available_gib=1000.0)
+    fits = check_memory(cfg, config, cost, available_gib=1000.0)
+    assert 'the first step at batch 1 measured in a child process' in fits
+    assert 'Expected time: at most' in fits      # the first step pays one-time set-up
+
+
+def test_a_failing_measurement_names_the_exit_and_the_child_s_error(tmp_path):
+    from rzdg.utils.step_cost import StepMeasurementError
+    from tools.train import build_config, parse_args
+    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root',
+                                   str(tmp_path)]))        # no info files there
+    with pytest.raises(StepMeasurementError) as exc:
+        memory_check.measure_step_cost(cfg)
+    assert 'measuring a training step at batch 1 failed (exit 1' in str(exc.value)
+    text = str(exc.value)
+    assert 'No such file or directory' in text and 'rzdg_dbinfos_train.pkl' in text

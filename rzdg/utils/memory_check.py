@@ -3,8 +3,8 @@ would need more memory than the machine has available: the kernel's OOM killer w
 (exit 137) without a message.
 
 The cost of a step is a line in the batch size. It comes from ``benchmarks/results/cpu_step.json``
-when that file has the config (the line through its measured batch sizes), else from one step
-at batch 1 measured in a child process (:mod:`rzdg.utils.step_cost`): the resident memory
+when that file has the config (the line through its measured batch sizes), else from the first
+step at batch 1 measured in a child process (:mod:`rzdg.utils.step_cost`): the resident memory
 before the first batch (interpreter, model, optimizer, dataset) is the batch-independent part,
 the step's peak above it the cost of one sample; time per iteration is proportional to the
 batch. Only the main process is counted: loader workers come on top.
@@ -36,6 +36,7 @@ class StepCost:
     base_s: float
     per_sample_s: float
     source: str          # where the numbers come from, for the messages
+    time_is_upper_bound: bool = False    # timed on a first step, with its one-time set-up
 
     def peak_gib(self, batch: int) -> float:
         return self.base_gib + batch * self.per_sample_gib
@@ -84,15 +85,18 @@ def cost_from_measurement(row: dict) -> StepCost:
     """A :class:`StepCost` from one row of :func:`rzdg.utils.step_cost.measure_train_step`."""
     batch, base_gib = row['batch'], row['base_rss_gib']
     per_sample_gib = (row['peak_rss_gib'] - base_gib) / batch
+    first_step = not row.get('warmup_steps')
     return StepCost(base_gib, per_sample_gib, 0.0, row['s_per_iter'] / batch,
-                    f'one step at batch {batch} measured in a child process: {base_gib:.1f} '
-                    f'GiB + {per_sample_gib:.2f} GiB per sample')
+                    f'{"the first step" if first_step else "a step after warm-up"} at batch '
+                    f'{batch} measured in a child process: {base_gib:.1f} GiB + '
+                    f'{per_sample_gib:.2f} GiB per sample', time_is_upper_bound=first_step)
 
 
 def measure_step_cost(cfg) -> StepCost:
-    """Measure one step of ``cfg`` at batch 1 (after a warm-up step) in a child process."""
+    """Measure the first training step of ``cfg`` at batch 1 in a child process (no warm-up:
+    its time includes one-time set-up, an upper bound that keeps the check short)."""
     from rzdg.utils.step_cost import measure_in_child
-    return cost_from_measurement(measure_in_child(cfg, batch=1, iters=1))
+    return cost_from_measurement(measure_in_child(cfg, batch=1, iters=1, warmup=False))
 
 
 def check_memory(cfg, config_path, cost: StepCost, available_gib: float) -> str:
@@ -107,7 +111,8 @@ def check_memory(cfg, config_path, cost: StepCost, available_gib: float) -> str:
                 f'GiB ({cost.source}'
                 + (f'; its {workers} loader workers come on top' if workers else '') + ')')
     if need_gib <= available_gib:
-        return (f'{estimate}; {available_gib:.1f} GiB available. Expected time: '
+        bound = 'at most' if cost.time_is_upper_bound else 'about'
+        return (f'{estimate}; {available_gib:.1f} GiB available. Expected time: {bound} '
                 f'{cost.s_per_iter(batch):.1f} s per iteration.')
     fits = cost.largest_batch(available_gib)
     recipe = cpu_recipe(config_path)

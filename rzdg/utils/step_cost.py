@@ -3,24 +3,18 @@ memory, measured in a child process (peak RSS is per process, and a step too big
 then kills the child, not the caller).
 
 Used by ``tools/benchmark_cpu_step.py`` (``benchmarks/results/cpu_step.json``) and by the memory
-check of ``tools/train.py`` (:mod:`rzdg.utils.memory_check`). Child entry point:
-
-    python -m rzdg.utils.step_cost CONFIG --batch N --iters K --work-dir DIR
+check of ``tools/train.py`` (:mod:`rzdg.utils.memory_check`). The child is forked before any
+model exists in the caller, so its peak is that of a training process at that batch.
 """
 from __future__ import annotations
 
-import argparse
-import json
+import multiprocessing
 import os
 import resource
-import subprocess
-import sys
 import tempfile
 import time
+import traceback
 from pathlib import Path
-
-REPO = Path(__file__).resolve().parents[2]
-RESULT_PREFIX = 'RESULT '
 
 
 class StepMeasurementError(RuntimeError):
@@ -37,13 +31,14 @@ def _rss_gib() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 20
 
 
-def measure_train_step(cfg, batch: int, iters: int) -> dict:
-    """In this process: build the runner of ``cfg``, run one warm-up and ``iters`` timed steps
-    at ``batch`` (no loader workers). ``base_rss_gib`` is the resident memory before the first
-    batch (interpreter, model, optimizer, dataset), ``peak_rss_gib`` the process's peak."""
+def measure_train_step(cfg, batch: int, iters: int, warmup: bool = True) -> dict:
+    """In this process: build the runner of ``cfg``, run an untimed warm-up step (if
+    ``warmup``) and ``iters`` timed steps at ``batch`` (no loader workers). ``base_rss_gib`` is
+    the resident memory before the first batch (interpreter, model, optimizer, dataset),
+    ``peak_rss_gib`` the process's peak."""
     from mmengine.runner import Runner
     if iters < 1:
-        raise ValueError('iters must be >= 1 (the warm-up step is not timed)')
+        raise ValueError('iters must be >= 1')
     cfg.launcher = 'none'
     cfg.train_dataloader.batch_size = batch
     cfg.train_dataloader.num_workers = 0
@@ -55,51 +50,53 @@ def measure_train_step(cfg, batch: int, iters: int) -> dict:
     model.train()
     base_gib = _rss_gib()
     times = []
-    for i in range(iters + 1):
+    for i in range(iters + int(warmup)):
         data = next(loader)
         start = time.perf_counter()
         model.train_step(data, optim_wrapper=wrapper)
-        if i:
+        if i or not warmup:
             times.append(time.perf_counter() - start)
     peak_gib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 20
     return {'batch': batch, 's_per_iter': sum(times) / len(times), 'peak_rss_gib': peak_gib,
-            'base_rss_gib': base_gib}
+            'base_rss_gib': base_gib, 'warmup_steps': int(warmup)}
 
 
-def measure_in_child(cfg, batch: int, iters: int, work_dir=None) -> dict:
-    """:func:`measure_train_step` of ``cfg`` (a built Config, dumped to a temporary file) in a
-    child process of this interpreter; raises :class:`StepMeasurementError` if it fails."""
+def _child(cfg, batch: int, iters: int, warmup: bool, work_dir: str, sender):
+    """Forked child: the runner in ``work_dir``, mmengine's logs to ``child.log`` in it, the
+    measured row (or a traceback) sent back. Changes to ``cfg`` stay in this process."""
+    log = os.open(Path(work_dir) / 'child.log', os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
+    for fd in (1, 2):
+        os.dup2(log, fd)
+    cfg.work_dir = work_dir
+    try:
+        sender.send(measure_train_step(cfg, batch, iters, warmup))
+    except BaseException:
+        sender.send(traceback.format_exc())
+        raise
+
+
+def measure_in_child(cfg, batch: int, iters: int, work_dir=None, warmup: bool = True) -> dict:
+    """:func:`measure_train_step` of ``cfg`` in a forked child process (it inherits this
+    process's imports: no second start-up; ``cfg`` here stays unchanged); raises
+    :class:`StepMeasurementError` if it fails or is killed."""
+    context = multiprocessing.get_context('fork')
     with tempfile.TemporaryDirectory(prefix='rzdg_step_') as tmp:
-        config_file = Path(tmp) / 'config.py'
-        cfg.dump(str(config_file))
-        cmd = [sys.executable, '-m', 'rzdg.utils.step_cost', str(config_file), '--batch',
-               str(batch), '--iters', str(iters), '--work-dir', str(work_dir or Path(tmp))]
-        env = dict(os.environ, PYTHONPATH=os.pathsep.join(
-            [str(REPO), *filter(None, [os.environ.get('PYTHONPATH')])]))
-        # the parent's working directory: relative data roots resolve as they do for it
-        proc = subprocess.run(cmd, capture_output=True, text=True, env=env)
-    lines = [ln for ln in proc.stdout.splitlines() if ln.startswith(RESULT_PREFIX)]
-    if proc.returncode != 0 or not lines:
-        tail = (proc.stdout + proc.stderr)[-2000:]
+        work_dir = Path(work_dir or tmp)
+        work_dir.mkdir(parents=True, exist_ok=True)
+        log_path = work_dir / 'child.log'
+        receiver, sender = context.Pipe(duplex=False)
+        child = context.Process(target=_child, daemon=True,
+                                args=(cfg, batch, iters, warmup, str(work_dir), sender))
+        child.start()
+        sender.close()
+        try:
+            result = receiver.recv()
+        except EOFError:                    # killed before it could answer
+            result = None
+        child.join()
+        tail = log_path.read_text(errors='replace')[-2000:] if log_path.is_file() else ''
+    if child.exitcode != 0 or not isinstance(result, dict):
+        detail = result[-2000:] if isinstance(result, str) else tail
         raise StepMeasurementError(f'measuring a training step at batch {batch} failed (exit '
-                                   f'{proc.returncode}; -9 is the kernel OOM killer):\n{tail}')
-    return json.loads(lines[-1][len(RESULT_PREFIX):])
-
-
-def main(argv=None):
-    parser = argparse.ArgumentParser(description='Measure training steps of a built config '
-                                                 '(child of measure_in_child)')
-    parser.add_argument('config')
-    parser.add_argument('--batch', type=int, required=True)
-    parser.add_argument('--iters', type=int, required=True)
-    parser.add_argument('--work-dir', required=True)
-    args = parser.parse_args(argv)
-    from mmengine.config import Config
-    cfg = Config.fromfile(args.config)
-    cfg.work_dir = args.work_dir
-    print(RESULT_PREFIX + json.dumps(measure_train_step(cfg, args.batch, args.iters)),
-          flush=True)
-
-
-if __name__ == '__main__':
-    main()
+                                   f'{child.exitcode}; -9 is the kernel OOM killer):\n{detail}')
+    return result
