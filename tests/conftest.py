@@ -7,6 +7,20 @@ import pytest  # noqa: E402
 
 
 @pytest.fixture(autouse=True)
+def _mmdet3d_scope():
+    """Each test starts in mmdet3d's registry scope and leaves none behind: a Runner makes its
+    scope current for every later build in the process (an mmseg test's runner otherwise made
+    later mmdet3d builds look in mmseg's registries, whichever file pytest-xdist ran first)."""
+    try:
+        from mmengine.registry import DefaultScope
+    except ImportError:
+        yield
+        return
+    with DefaultScope.overwrite_default_scope('mmdet3d'):
+        yield
+
+
+@pytest.fixture(autouse=True)
 def _torch_threads():
     try:
         import torch

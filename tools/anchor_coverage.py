@@ -47,7 +47,8 @@ def build_parts(cfg):
     nx = round((pc_range[3] - pc_range[0]) / size[0])
     ny = round((pc_range[4] - pc_range[1]) / size[1])
     stride = 2     # SECOND / PointPillars heads predict at half the BEV grid
-    generator = TASK_UTILS.build(head.anchor_generator)
+    # _scope_: the build must not follow a default scope another library left current
+    generator = TASK_UTILS.build(dict(head.anchor_generator, _scope_='mmdet3d'))
     featmap = (ny // stride, nx // stride)
     return generator, featmap, assigners, list(head.anchor_generator.ranges)
 
@@ -101,7 +102,8 @@ def best_anchor_ious(cfg, infos) -> dict[str, np.ndarray]:
     for c, name in enumerate(CLASSES):
         cls_anchors = torch.cat([anchors[..., s * per_range:(s + 1) * per_range, :, :]
                                  .reshape(-1, 7) for s in slots[c]])
-        calc = TASK_UTILS.build(assigners[slots[c][0]]['iou_calculator'])
+        calc = TASK_UTILS.build(dict(assigners[slots[c][0]]['iou_calculator'],
+                                     _scope_='mmdet3d'))
         rows = []
         for info in infos:
             boxes = lidar_gt_boxes(info, c)
