@@ -207,3 +207,19 @@ def test_anchor_coverage_json_records_seed_commit_and_machine(tmp_path):
     assert record['seed'] == 7 and record['split'] == 'train'
     assert record['commit'] and 'cores' in record['machine']
     assert record['classes']['barrier']['all']['n'] == 1
+
+
+def test_budget_events_read_the_fitted_length_and_the_hard_stop(tmp_path):
+    run = tmp_path / '20261217_000000'
+    run.mkdir()
+    log = run / '20261217_000000.log'
+    log.write_text('... TrainBudgetHook: 1.51 s/iter, 0 s per validation: the 2400-iteration '
+                   'schedule does not fit 60 min; shrunk to 2382 iterations (x0.993)\n'
+                   '... TrainBudgetHook: 2.01 s/iter, 10 s per validation: the 2382-iteration '
+                   'schedule does not fit 60 min; shrunk to 1757 iterations (x0.738)\n')
+    assert lb.budget_events(tmp_path) == {'fitted_iterations': 1757, 'hard_stop': False}
+    with log.open('a') as fh:
+        fh.write('... TrainBudgetHook: 60.0 of 60 min used: iteration 1500 is the last\n')
+    assert lb.budget_events(tmp_path)['hard_stop'] is True
+    log.write_text('no budget lines\n')
+    assert lb.budget_events(tmp_path) == {'fitted_iterations': None, 'hard_stop': False}

@@ -124,6 +124,7 @@ def train_and_test(model: str, data: Path, args) -> dict:
     pictures.plot_curve(curve, work / 'learning_curve.png', title)
     result = lb.summarise(model, metrics, curve, train_min,
                           iterations=lb.checkpoint_iterations(trained))
+    result['budget'] = lb.budget_events(work / 'train')
     preds = work / 'test' / 'predictions'
     if spec['kind'] == 'seg':
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)

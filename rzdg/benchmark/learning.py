@@ -107,6 +107,19 @@ def read_curve(train_dir: Path) -> dict:
     return {'train': train, 'val': val, 'scalars': str(runs[-1])}
 
 
+def budget_events(train_dir: Path) -> dict:
+    """What TrainBudgetHook did in the newest run's log: the iteration count it last fitted the
+    schedule to (None: the schedule fitted as planned) and whether its hard stop fired."""
+    import re
+    logs = sorted(Path(train_dir).glob('*/*.log'))
+    if not logs:
+        raise FileNotFoundError(f'{train_dir}: no */*.log of a training run')
+    text = logs[-1].read_text()
+    fitted = re.findall(r'TrainBudgetHook: .* shrunk to (\d+) iterations', text)
+    return {'fitted_iterations': int(fitted[-1]) if fitted else None,
+            'hard_stop': bool(re.search(r'TrainBudgetHook: .* is the last', text))}
+
+
 METRIC_KEYS = {'AP3D': '3D_AP40', 'APBEV': 'BEV_AP40'}
 LEVELS = ('easy', 'moderate', 'hard')
 

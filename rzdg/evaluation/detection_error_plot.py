@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from rzdg.datasets.readers import CLASSES
-from rzdg.utils.io import atomic_path
+from rzdg.utils.io import save_figure
 
 
 def plot_detection_errors(path, matching: dict, thresholds, title: str = '') -> None:
@@ -40,7 +40,4 @@ def plot_detection_errors(path, matching: dict, thresholds, title: str = '') -> 
         ax.legend(fontsize=7)
     if title:
         fig.suptitle(title, fontsize=9)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format='png', dpi=90)
-    plt.close(fig)
+    save_figure(fig, path, dpi=90)

@@ -4,7 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from rzdg.structures.frames import ENUFrame
-from rzdg.utils.io import atomic_path
+from rzdg.utils.io import save_figure
 
 _COLORS = {'road_beacon': 'tab:orange', 'barrier': 'tab:red'}
 
@@ -68,7 +68,4 @@ def plot_map(path, predictions, ground_truth: dict, zones=None, trajectories=Non
         ax.legend(fontsize=7, loc='best')
     if title:
         fig.suptitle(title)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format='png', dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

@@ -48,7 +48,7 @@ def plot_sweep(path, sweep: dict, title: str | None = None):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
-    from rzdg.utils.io import atomic_path
+    from rzdg.utils.io import save_figure
     thr = [r['min_confidence'] for r in sweep['rows']]
     fig, ax = plt.subplots(figsize=(7, 4.5))
     for k, (cls, best) in enumerate(sweep['best'].items()):
@@ -69,7 +69,4 @@ def plot_sweep(path, sweep: dict, title: str | None = None):
     ax.legend(fontsize=7, ncol=2)
     if title:
         ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format='png', dpi=110)
-    plt.close(fig)
+    save_figure(fig, path, dpi=110)

@@ -28,6 +28,15 @@ def atomic_path(path):
             os.unlink(tmp)
 
 
+def save_figure(fig, path, dpi: int = 110, **savefig_kwargs) -> None:
+    """Lay out a matplotlib figure, write it as PNG atomically and close it."""
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format='png', dpi=dpi, **savefig_kwargs)
+    plt.close(fig)
+
+
 def atomic_write_bytes(path, data: bytes):
     with atomic_path(path) as tmp:
         tmp.write_bytes(data)
