@@ -92,8 +92,9 @@ class TrainBudgetHook(Hook):
 
     def before_train_iter(self, runner, batch_idx, data_batch=None) -> None:
         now = time.monotonic()
-        elapsed_min = self._elapsed_s(now) / 60.0
-        runner.message_hub.update_info(self.ELAPSED_KEY, self._elapsed_s(now))
+        elapsed_s = self._elapsed_s(now)
+        elapsed_min = elapsed_s / 60.0
+        runner.message_hub.update_info(self.ELAPSED_KEY, elapsed_s)
         loop = runner.train_loop
         if elapsed_min >= self.minutes and loop.iter + 1 < loop.max_iters:
             runner.logger.info(f'TrainBudgetHook: {elapsed_min:.1f} of {self.minutes:g} min '

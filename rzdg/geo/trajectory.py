@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from rzdg.structures.frames import enu_yaw_rad_to_compass_deg
+
 #: WZDx direction per quadrant of the compass heading of travel (centred on N, E, S, W)
 COMPASS_DIRECTIONS = ('northbound', 'eastbound', 'southbound', 'westbound')
 
@@ -58,7 +60,7 @@ def heading_deg(traj_xy, along_m: float) -> float:
     seg = np.diff(verts, axis=0)
     ends = np.cumsum(np.hypot(seg[:, 0], seg[:, 1]))
     k = min(int(np.searchsorted(ends, along_m)), len(seg) - 1)
-    return float(np.degrees(np.arctan2(seg[k, 0], seg[k, 1])) % 360.0)
+    return float(enu_yaw_rad_to_compass_deg(np.arctan2(seg[k, 1], seg[k, 0])))
 
 
 def compass_direction(heading: float) -> str:
