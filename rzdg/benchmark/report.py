@@ -1,6 +1,8 @@
 """The paper's Tables II-IV (RZDG-Sim rows, paper.md) next to the learning benchmark's."""
 from __future__ import annotations
 
+from rzdg.benchmark.learning import LEVELS
+
 # paper, sim: moderate AP3D / APBEV at IoU 0.5 per class (Table II)
 PAPER_DET = {
     'smoke': {'AP3D': (0.46, 0.53), 'APBEV': (0.67, 1.55)},
@@ -24,26 +26,39 @@ PAPER_GEO = {
     'mvxnet': {'wa': (.615, .745, .665), 'lf': (.162, .211, .180)},
 }
 CLASSES = ('road_beacon', 'barrier')
+DETECTORS = ('smoke', 'pointpillars', 'mvxnet')
+GEO_FUSIONS = ('default', 'lf', 'wa')   # the default pipeline, the paper's LF and WA
 
 
 def _f(value, digits=2):
     return '   -  ' if value is None else f'{value:6.{digits}f}'
 
 
-def table_detection(summary: dict) -> str:
-    lines = ['Table II (RZDG-Sim val): AP@0.5 (AP40) easy / moderate / hard; paper: moderate',
-             f'{"model":13s}{"class":12s}{"metric":7s}{"easy":>7s}{"mod":>7s}{"hard":>7s}'
-             f'{"paper":>8s}']
-    for model in ('smoke', 'pointpillars', 'mvxnet'):
+def detection_rows(summary: dict):
+    """Table II's rows, shared by the text and the README tables: (model, class, metric,
+    (easy, moderate, hard), the paper's moderate value) for each detector in ``summary``."""
+    for model in DETECTORS:
         if model not in summary:
             continue
         for ci, cls in enumerate(CLASSES):
             for metric in ('AP3D', 'APBEV'):
-                values = [summary[model].get(f'{metric}_{lv}', {}).get(cls)
-                          for lv in ('easy', 'moderate', 'hard')]
-                lines.append(f'{model:13s}{cls:12s}{metric:7s}'
-                             + ''.join(f'{_f(v, 1):>7s}' for v in values)
-                             + f'{PAPER_DET[model][metric][ci]:8.2f}')
+                values = tuple(summary[model].get(f'{metric}_{lv}', {}).get(cls)
+                               for lv in LEVELS)
+                yield model, cls, metric, values, PAPER_DET[model][metric][ci]
+
+
+def geo_models(summary: dict) -> list:
+    """Table IV's boxes (GT boxes first, then the detectors) that have ``geo`` rows."""
+    return [m for m in ('gt_boxes',) + DETECTORS if summary.get(m, {}).get('geo')]
+
+
+def table_detection(summary: dict) -> str:
+    lines = ['Table II (RZDG-Sim val): AP@0.5 (AP40) easy / moderate / hard; paper: moderate',
+             f'{"model":13s}{"class":12s}{"metric":7s}{"easy":>7s}{"mod":>7s}{"hard":>7s}'
+             f'{"paper":>8s}']
+    for model, cls, metric, values, paper in detection_rows(summary):
+        lines.append(f'{model:13s}{cls:12s}{metric:7s}'
+                     + ''.join(f'{_f(v, 1):>7s}' for v in values) + f'{paper:8.2f}')
     return '\n'.join(lines)
 
 
@@ -64,12 +79,9 @@ def table_segmentation(summary: dict) -> str:
 def table_geo(summary: dict) -> str:
     lines = ['Table IV (RZDG-Sim val): geo-localization P / R / F1 at 1 m; paper in brackets',
              f'{"boxes":14s}{"fusion":9s}{"ours":>20s}   {"paper":>18s}']
-    for model in ('gt_boxes', 'smoke', 'pointpillars', 'mvxnet'):
-        geo = summary.get(model, {}).get('geo')
-        if not geo:
-            continue
-        for fusion in ('default', 'lf', 'wa'):
-            row = geo[fusion]
+    for model in geo_models(summary):
+        for fusion in GEO_FUSIONS:
+            row = summary[model]['geo'][fusion]
             ours = f'{row["precision"]:.3f} / {row["recall"]:.3f} / {row["f1"]:.3f}'
             paper = PAPER_GEO[model].get(fusion)
             paper = ' / '.join(f'{v:.3f}' for v in paper) if paper else '-'

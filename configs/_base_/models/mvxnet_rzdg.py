@@ -56,5 +56,7 @@ model = dict(
                        pos_iou_thr=0.35, neg_iou_thr=0.2, min_pos_iou=0.2, ignore_iof_thr=-1)
                   ] * 2,
         allowed_border=0, pos_weight=-1, debug=False)),
-    test_cfg=dict(pts=dict(use_rotate_nms=True, nms_across_levels=False, nms_thr=0.01,
+    # BEV NMS at IoU 0.4 as PointPillars' (pointpillars_rzdg.py): barriers stand end to end
+    # 0.1 m apart, and KITTI's 0.01 deletes a neighbour that a slightly long box touches
+    test_cfg=dict(pts=dict(use_rotate_nms=True, nms_across_levels=False, nms_thr=0.4,
                            score_thr=0.1, min_bbox_size=0, nms_pre=100, max_num=100)))

@@ -39,4 +39,8 @@ model = dict(
         dict(type='Max3DIoUAssigner', iou_calculator=dict(type='mmdet3d.BboxOverlapsNearest3D'),
              pos_iou_thr=0.5, neg_iou_thr=0.35, min_pos_iou=0.35, ignore_iof_thr=-1)
     ] * len(anchor_sizes)),
-    test_cfg=dict(score_thr=0.1, nms_thr=0.01, max_num=100))
+    # BEV NMS at IoU 0.4, not KITTI's 0.01 (cars never overlap): barriers stand end to end
+    # 0.1 m apart, so a box 0.05 m too long overlaps its neighbour's and 0.01 deleted it. The
+    # shipped detector on tuning seed 7's val, mod AP3D barrier by nms_thr: 0.01 39.1, 0.1 43.2,
+    # 0.25 44.2, 0.4 45.4, 0.6 42.5 (beacons 77.5 up to 0.4, 78.4 at 0.6)
+    test_cfg=dict(score_thr=0.1, nms_thr=0.4, max_num=100))

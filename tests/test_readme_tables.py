@@ -1,0 +1,117 @@
+"""The README's marked result blocks equal what tools/render_readme.py renders from
+benchmarks/results/*.json: a number edited by hand in a block fails here."""
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from rzdg.benchmark import readme_tables
+from tools import render_readme
+
+REPO = Path(__file__).resolve().parents[1]
+README = REPO / 'README.md'
+
+
+def _check(readme, capsys, results=None):
+    argv = ['--check', '--readme', str(readme)]
+    if results is not None:
+        argv += ['--results', str(results)]
+    code = render_readme.main(argv)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def test_committed_readme_blocks_equal_their_json(capsys):
+    code, out, err = _check(README, capsys)
+    assert code == 0, out + err
+    names = {b[0] for b in render_readme.find_blocks(README.read_text().split('\n'))}
+    assert names == set(render_readme.BLOCKS)      # no block dropped from the README
+
+
+def test_a_number_edited_by_hand_fails_the_check_and_the_diff_names_its_block(tmp_path, capsys):
+    text = README.read_text()
+    block = text.split('<!-- rzdg:begin learning-table-ii -->')[1].split('<!-- rzdg:end')[0]
+    assert block.count('| **80.7** |') == 1
+    readme = tmp_path / 'README.md'
+    readme.write_text(text.replace(block, block.replace('| **80.7** |', '| **80.8** |')))
+    code, out, _ = _check(readme, capsys, results=REPO / 'benchmarks' / 'results')
+    assert code == 1
+    assert 'block learning-table-ii' in out and 'learning-table-iv' not in out
+    assert '-| road_beacon AP3D | 83.4 | **80.8** | 76.1 | 95.29 |' in out
+    assert '+| road_beacon AP3D | 83.4 | **80.7** | 76.1 | 95.29 |' in out
+    assert render_readme.main(['--readme', str(readme)]) == 0      # rewriting repairs it
+    assert readme.read_text() == text
+
+
+def _tiny_results(tmp_path):
+    entry = {f'{metric}_{level}': {'road_beacon': 10.0 * i + 0.04, 'barrier': None}
+             for metric in ('AP3D', 'APBEV')
+             for i, level in enumerate(('easy', 'moderate', 'hard'), start=1)}
+    prf = {'precision': 0.5, 'recall': 0.25, 'f1': 1 / 3}
+    entry['iterations'] = 1234
+    entry['geo'] = {f: dict(prf, per_class={'road_beacon': dict(prf, f1=0.875),
+                                            'barrier': prf}) for f in ('default', 'lf', 'wa')}
+    learning = {'models': {'pointpillars': entry, 'gt_boxes': {'geo': {
+        f: dict(precision=1.0, recall=0.75, f1=6 / 7) for f in ('default', 'lf', 'wa')}}}}
+    demo = {'rows': [dict(boxes='GT boxes', fusion='robust', transform='exact', precision=1.0,
+                          recall=0.5, f1=2 / 3, mean_error_m=None)]}
+    (tmp_path / 'learning.json').write_text(json.dumps(learning))
+    (tmp_path / 'demo.json').write_text(json.dumps(demo))
+    return learning['models']
+
+
+def test_renderer_on_hand_made_json_gives_the_expected_rows(tmp_path):
+    models = _tiny_results(tmp_path)
+    table_ii = readme_tables.table_ii(models).split('\n')
+    assert table_ii[2] == '| road_beacon AP3D | 10.0 | **20.0** | 30.0 | 95.29 |'
+    assert table_ii[4] == '| barrier AP3D | - | - | - | 74.35 |'
+    table_iv = readme_tables.table_iv(models).split('\n')
+    assert table_iv[2] == ('| GT boxes | 1.000 / 0.750 / 0.857 | 1.000 / 0.750 / 0.857 | '
+                           '1.000 / 0.750 / 0.857 | .173 / .769 |')
+    assert table_iv[3] == ('| PointPillars (CPU, 1,234 iterations) | 0.500 / 0.250 / **0.333** '
+                           '| 0.500 / 0.250 / 0.333 | 0.500 / 0.250 / 0.333 | .160 / .626 |')
+    assert table_iv[4] == ('| per class, default: road_beacon / barrier | 0.500 / 0.250 / '
+                           '0.875 · 0.500 / 0.250 / 0.333 | | | |')
+
+
+def test_render_fills_empty_blocks_from_the_json(tmp_path):
+    _tiny_results(tmp_path)
+    readme = tmp_path / 'README.md'
+    readme.write_text('# r\n<!-- rzdg:begin demo-table -->\n<!-- rzdg:end demo-table -->\n'
+                      'text\n<!-- rzdg:begin learning-table-ii -->\nold\n'
+                      '<!-- rzdg:end learning-table-ii -->\n')
+    args = ['--readme', str(readme), '--results', str(tmp_path)]
+    assert render_readme.main(args) == 0
+    text = readme.read_text()
+    assert ('GT boxes                 robust  exact      1.000  0.500  0.667          -\n```\n\n'
+            '<!-- rzdg:end demo-table -->\ntext\n') in text
+    assert '| road_beacon APBEV | 10.0 | 20.0 | 30.0 | 95.35 |\n' in text and '\nold\n' not in text
+    assert render_readme.main(['--check', *args]) == 0
+
+
+@pytest.mark.parametrize('text, message', [
+    ('a\n<!-- rzdg:begin learning-table-ii -->\n| x |\n',
+     'README.md:2: <!-- rzdg:begin learning-table-ii --> has no <!-- rzdg:end learning-table-ii'),
+    ('<!-- rzdg:begin demo-table -->\n<!-- rzdg:begin learning-table-iv -->\n',
+     'README.md:1: <!-- rzdg:begin demo-table --> has no <!-- rzdg:end demo-table --> before'),
+    ('<!-- rzdg:begin speed-table -->\n<!-- rzdg:end speed-table -->\n',
+     "README.md:1: unknown block 'speed-table'"),
+    ('<!-- rzdg:end demo-table -->\n', 'README.md:1: <!-- rzdg:end demo-table --> without'),
+    ('<!-- rzdg:begin demo-table\n', 'README.md:1: malformed marker'),
+])
+def test_broken_markers_name_the_marker(tmp_path, capsys, text, message):
+    readme = tmp_path / 'README.md'
+    readme.write_text(text)
+    code, out, err = _check(readme, capsys)
+    assert code == 2 and out == ''
+    assert message in err.replace(str(tmp_path) + '/', '')
+    with pytest.raises(render_readme.BlockError, match='has no|unknown|without|malformed'):
+        render_readme.find_blocks(text.split('\n'))
+
+
+def test_missing_json_names_the_block(tmp_path, capsys):
+    readme = tmp_path / 'README.md'
+    shutil.copy(README, readme)
+    code, _, err = _check(readme, capsys, results=tmp_path / 'nothing')
+    assert code == 2 and "block 'demo-table'" in err and 'does not exist' in err
