@@ -12,18 +12,19 @@ from cfg_fixture import overfit, shrink_lidar_grid
 
 def overfit_fixture(root: Path) -> Path:
     """A train scene (and a val scene) of 16 consecutive key frames of RZDG-Sim's compact
-    layout, with the paper's 128 x 2048 LiDAR (every labelled object gets points) and labels
-    at the camera's native 1280x720 (KITTI difficulty reads 2D box heights: at 320x180 nearly
-    every object is ignored).
+    layout, with the benchmark's 64 x 1024 LiDAR (the CPU recipe's; the paper's 128 x 2048 made
+    a step 1.7x dearer and the 700-iteration overfit matched 91 % of the beacons instead of
+    98 %) and labels at the camera's native 1280x720 (KITTI difficulty reads 2D box heights: at
+    320x180 nearly every object is ignored).
 
     Why 16 frames, not 2: KITTI AP40 samples precision at one score threshold per true
-    positive, so with N < 40 moderate objects of a class it cannot exceed N / 40. Seed 0
-    gives 52 moderate beacons and 45 moderate barriers in the train scene."""
+    positive, so with N < 40 moderate objects of a class it cannot exceed N / 40; seed 0's
+    train scene holds 57 beacons and 46 barriers."""
     from rzdg.sim import generate_dataset
     from tools.create_data import create_infos
     generate_dataset(root, preset='small', scenes=2, frames=16, seed=0, progress=False,
-                     overwrite=True, image_size=(1280, 720), lidar_beams=128,
-                     lidar_columns=2048)
+                     overwrite=True, image_size=(1280, 720), lidar_beams=64,
+                     lidar_columns=1024)
     create_infos(root)
     return root
 
@@ -69,6 +70,21 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
                                           str(work_dir / ('test' if train else 'retest'))])))
     metrics = run_test(tcfg)
     return dict(metrics, train_s=train_s)
+
+
+def matched_share(root: Path, pred_dir: Path, split: str = 'train', iou: float = 0.5,
+                  min_score: float = 0.1) -> dict:
+    """Per class, the share of the split's GT boxes that a detection scoring at least
+    ``min_score`` matches at 3D IoU >= ``iou`` (one-to-one, greedy by score;
+    rzdg/evaluation/detection_matching.py), from tools/test.py's prediction files."""
+    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.evaluation.detection_errors import analyze_matching
+    from rzdg.evaluation.detection_matching import Matcher
+    from tools.analyze_detections import load_frames
+    frames = load_frames(RZDGRoot(root), split, Path(pred_dir), progress=False)
+    recall = analyze_matching(frames, Matcher('iou3d', iou), thresholds=(min_score,))['recall']
+    return {cls: recall[cls]['all']['recall'][f'{min_score:g}']
+            for cls in ('road_beacon', 'barrier')}
 
 
 def innermost(dataset_cfg):

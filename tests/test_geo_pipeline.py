@@ -18,7 +18,7 @@ from rzdg.geo.fusion import SceneObservations, circular_mean_deg, fuse_tracklet,
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import haversine_m
 from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
-from rzdg.geo.paper import paper_cam_to_latlon
+from rzdg.geo.paper import camera_latlon, paper_cam_to_latlon
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
 from rzdg.geo.poses import heading_noise_rad, smooth_poses
 from rzdg.sim.synth import SynthConfig, synth_calibration, write_synthetic_dataset
@@ -41,9 +41,13 @@ def dataset(tmp_path_factory):
 
 
 def one_hit_tracker():
+    """The default tracker confirming on one hit and without its duplicate suppression: the
+    synthetic drives' barrier runs may overlap one another (BEV IoU up to 0.65, impossible for
+    real barriers), which the per-class NMS rightly treats as duplicates."""
     cfg = json.loads(json.dumps(load_geoloc_config()['tracker']))
     for c in cfg['classes'].values():
         c['min_hits'] = 1
+        c['nms_iou'] = None
     return cfg
 
 
@@ -70,12 +74,16 @@ def test_lf_and_wa_are_the_papers_definitions():
         lat_m = np.mean([p.lat_deg for p in poses])
         lon_m = np.mean([p.lon_deg for p in poses])
         if transform == 'paper':
+            # eqs. (1)-(7) from the camera: the GNSS/INS position moved by the lever arm
+            lever = synth_calibration().camera_lever_arm_m
             # LF: the last frame's position with the last frame's GNSS/INS
-            ref_lf = paper_cam_to_latlon(rect[2, 0], rect[2, 2], poses[2].lat_deg,
-                                         poses[2].lon_deg, poses[2].yaw_deg)
+            cam = camera_latlon(poses[2].lat_deg, poses[2].lon_deg, poses[2].yaw_deg, lever)
+            ref_lf = paper_cam_to_latlon(rect[2, 0], rect[2, 2], *cam, poses[2].yaw_deg,
+                                         signed=True)
             # WA: the tracklet's mean position with its frames' mean GNSS/INS data; the
             # heading mean of 359, 1, 3 is 1 degree (a naive mean would say 121)
-            ref_wa = paper_cam_to_latlon(mean_x, mean_z, lat_m, lon_m, 1.0)
+            cam = camera_latlon(lat_m, lon_m, 1.0, lever)
+            ref_wa = paper_cam_to_latlon(mean_x, mean_z, *cam, 1.0, signed=True)
         else:
             ref = cam_to_wgs84(rect[2:], synth_calibration(), poses[2])
             ref_lf = (ref[0][0], ref[1][0])
@@ -157,18 +165,24 @@ def test_heading_smoothing_removes_noise_and_keeps_curves():
 
 def test_world_frame_keeps_static_objects_where_sensor_frame_splits_them():
     """2 Hz key frames at 8 m/s: objects move 4 m per frame in the sensor frame, beyond the
-    paper's 2 m gate; in the world frame they stay put."""
+    paper's 2 m gate; in the world frame they stay put, and so they do in the sensor frame
+    with AB3DMOT's ego-motion compensation (the paper config's)."""
     cfg = SynthConfig(num_scenes=1, frames_per_scene=12, key_every=5, barrier_runs=0,
                       beacon_spacing_m=12.0, seed=3)
+    uncompensated = load_geoloc_config(PAPER_CONFIG)
+    uncompensated['tracker']['ego_motion_compensation'] = False
     with tempfile.TemporaryDirectory() as tmp:
         write_synthetic_dataset(tmp, cfg)
         world = run_geoloc(tmp, split='all', progress=False, heading_q=0.0)
         # the paper's tracker and sensor frame with our fusion and transform
-        sensor = run_geoloc(tmp, split='all', config=PAPER_CONFIG, fusion='robust',
+        sensor = run_geoloc(tmp, split='all', config=uncompensated, fusion='robust',
                             transform='exact', progress=False, heading_q=0.0)
+        compensated = run_geoloc(tmp, split='all', config=PAPER_CONFIG, fusion='robust',
+                                 transform='exact', progress=False, heading_q=0.0)
         assert sensor['settings']['frame'] == 'sensor'
     assert world['fp'] == 0 and world['recall'] > 0.8
     assert sensor['num_predictions'] > 2 * world['num_predictions']  # fragmented tracks
+    assert compensated['num_predictions'] <= compensated['num_gt']   # one track per object
 
 
 def test_frames_without_boxes(dataset, tmp_path):
@@ -239,10 +253,15 @@ def test_closure_noise_free(dataset):
     assert (res['fp'], res['fn']) == (0, 0) and res['max_error_m'] < 0.01
     assert res['num_gt'] == sum(len(s['seen_ids']) for s in info.values())
     assert set(res['per_scene']) == set(info)
-    # the paper's tracker in the sensor frame at 2 Hz key frames, paper transform: far worse
+    # the paper's pipeline (sensor-frame AB3DMOT with ego-motion compensation at 2 Hz key
+    # frames, LF, eqs. (1)-(7) from the camera) finds every object too, within the sphere's and
+    # the ignored mounting yaw's error; eq. (2) as printed mirrors those on the right
     paper = run_geoloc(root, split='all', config=PAPER_CONFIG, progress=False)
     assert (paper['settings']['fusion'], paper['settings']['transform']) == ('lf', 'paper')
-    assert paper['f1'] < res['f1']
+    assert paper['f1'] >= 0.95
+    printed = run_geoloc(root, split='all', config=PAPER_CONFIG, transform='paper_printed',
+                         progress=False)
+    assert printed['f1'] < 0.5 * paper['f1']
 
 
 def test_splits_and_ground_truth_selection(dataset, tmp_path, caplog):

@@ -32,14 +32,16 @@ def test_committed_readme_blocks_equal_their_json(capsys):
 def test_a_number_edited_by_hand_fails_the_check_and_the_diff_names_its_block(tmp_path, capsys):
     text = README.read_text()
     block = text.split('<!-- rzdg:begin learning-table-ii -->')[1].split('<!-- rzdg:end')[0]
-    assert block.count('| **80.7** |') == 1
+    row = next(line for line in block.split('\n') if line.startswith('| road_beacon AP3D |'))
+    moderate = row.split('|')[3].strip()               # e.g. **84.9**, whatever the JSON says
+    edited = row.replace(moderate, moderate.replace('.', '.0', 1) + '1', 1)
+    assert block.count(row) == 1 and edited != row
     readme = tmp_path / 'README.md'
-    readme.write_text(text.replace(block, block.replace('| **80.7** |', '| **80.8** |')))
+    readme.write_text(text.replace(block, block.replace(row, edited)))
     code, out, _ = _check(readme, capsys, results=REPO / 'benchmarks' / 'results')
     assert code == 1
     assert 'block learning-table-ii' in out and 'learning-table-iv' not in out
-    assert '-| road_beacon AP3D | 83.4 | **80.8** | 76.1 | 95.29 |' in out
-    assert '+| road_beacon AP3D | 83.4 | **80.7** | 76.1 | 95.29 |' in out
+    assert f'-{edited}' in out and f'+{row}' in out
     assert render_readme.main(['--readme', str(readme)]) == 0      # rewriting repairs it
     assert readme.read_text() == text
 

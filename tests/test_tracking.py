@@ -7,7 +7,9 @@ import pytest
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
 from rzdg.tracking import (ConstantVelocityKF, KFParams,
                            RZDGTracker, cost_matrix, iou_3d, load_tracker_config, match)
+from rzdg.tracking.association import bev_iou
 from rzdg.tracking.batch_kf import BatchedCVKF
+from rzdg.tracking.preprocess import nms_bev, suppress_duplicates
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -229,6 +231,39 @@ def test_score_threshold_drops_weak_detections():
     ids = trk.step([box(0.0), box(5.0)], ['barrier', 'barrier'], scores=[0.19, 0.2])
     assert ids[0] == -1 and ids[1] > 0
     assert [t.det_ids.tolist() for t in trk.finish()] == [[1]]
+
+
+def test_bev_iou_and_nms_known_cases():
+    board = box(0.0, l=1.6, w=0.3)
+    # shifted by half its length along its axis: overlap 0.8 of 1.6 -> IoU 0.8 / 2.4 = 1/3
+    half = box(0.8, l=1.6, w=0.3)
+    # its neighbour in a row set end to end 0.1 m apart does not overlap at all
+    neighbour = box(1.7, l=1.6, w=0.3)
+    iou = bev_iou([board], [board, half, neighbour])[0]
+    np.testing.assert_allclose(iou, [1.0, 1 / 3, 0.0], atol=1e-12)
+    # turned 90 degrees about the same centre: overlap 0.3 x 0.3 of two 0.48 m^2 footprints
+    across = box(0.0, l=1.6, w=0.3, yaw=np.pi / 2)
+    np.testing.assert_allclose(bev_iou([board], [across])[0, 0], 0.09 / (0.96 - 0.09))
+    boxes, scores = [half, board, neighbour], [0.5, 0.9, 0.8]
+    assert nms_bev(boxes, scores, 0.3).tolist() == [1, 2]        # the weaker duplicate goes
+    assert nms_bev(boxes, scores, 0.4).tolist() == [0, 1, 2]     # IoU 1/3 <= 0.4: kept
+    kept = suppress_duplicates([board, half, box(0.05)], ['barrier', 'barrier', 'road_beacon'],
+                               [0.9, 0.5, 0.4], {'barrier': 0.3})
+    assert kept.tolist() == [0, 2]      # the beacon has no threshold: never suppressed
+
+
+def test_duplicate_detections_are_not_born_as_tracks():
+    dup = [box(0.0, l=1.6, w=0.3), box(0.1, l=1.6, w=0.3)]     # BEV IoU 1.5 / 1.7 = 0.88
+    plain, nms = tracker(min_hits=1), tracker(min_hits=1, nms_iou=0.5)
+    for trk in (plain, nms):
+        for _ in range(3):
+            ids = trk.step(dup, ['barrier', 'barrier'], scores=[0.6, 0.9])
+    assert len(plain.finish()) == 2
+    assert ids.tolist()[0] == -1
+    out = nms.finish()
+    assert len(out) == 1 and out[0].scores.tolist() == [0.9] * 3
+    with pytest.raises(ValueError, match='nms_iou'):
+        tracker(nms_iou=1.5)
 
 
 def test_tracklet_records_detection_ids_in_time_order():

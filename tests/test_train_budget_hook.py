@@ -7,6 +7,7 @@ import pytest
 import torch
 from mmengine.config import Config
 from mmengine.evaluator import BaseMetric
+from mmengine.hooks import Hook
 from mmengine.registry import METRICS
 
 import rzdg.openmmlab  # noqa: F401  (registers TrainBudgetHook)
@@ -188,3 +189,66 @@ def test_a_resumed_run_keeps_its_budget_and_refits(tmp_path, monkeypatch):
 def test_train_budget_hook_rejects_a_non_positive_budget():
     with pytest.raises(ValueError, match='minutes'):
         budget_mod.TrainBudgetHook(0)
+
+
+class _Recorder(Hook):
+    """Records, per training iteration, the learning rate it used and the fitted schedule
+    length in the message hub (NORMAL priority: before ParamSchedulerHook steps the rate)."""
+
+    priority = 'NORMAL'
+
+    def __init__(self):
+        self.lrs, self.fits = [], []
+
+    def after_train_iter(self, runner, batch_idx, data_batch=None, outputs=None):
+        self.lrs.append(runner.optim_wrapper.get_lr()['lr'][0])
+        self.fits.append(runner.message_hub.get_info(budget_mod.TrainBudgetHook.FITTED_KEY))
+
+
+def test_refits_of_linear_warmup_and_poly_end_where_they_should(tmp_path, monkeypatch):
+    """The segmentation recipes' LinearLR warm-up + PolyLR, shrunk while the warm-up runs: the
+    warm-up still reaches the base rate at its (moved) last iteration and the poly decay reaches
+    eta_min at the run's last iteration (mmengine fixes both ``total_iters`` at construction)."""
+    lr = 0.1
+    schedulers = [dict(type='LinearLR', start_factor=1e-3, by_epoch=False, begin=0, end=20),
+                  dict(type='PolyLR', eta_min=0.0, power=0.9, by_epoch=False, begin=20,
+                       end=100)]
+    _clock(monkeypatch, [20] * 10_000)
+    record = _Recorder()
+    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=20.0, fit_schedule=True,
+                                         calibrate_iters=3), record], max_iters=100,
+                         param_scheduler=schedulers, val_interval=10,
+                         optimizer=dict(type='SGD', lr=lr))
+    runner.train()
+    warmup, poly = runner.param_schedulers
+    fitted = runner.message_hub.get_info('train_budget_fitted_iters')
+    assert 40 <= fitted < 70 and runner.iter == fitted == poly.end
+    assert 4 < warmup.end < 20 and warmup.end == poly.begin     # shrunk while running
+    assert record.lrs[warmup.end - 1] == pytest.approx(lr, rel=1e-6)
+    warm = record.lrs[:warmup.end]
+    assert all(b > a for a, b in zip(warm, warm[1:]))           # still rising throughout
+    assert record.lrs[-1] == pytest.approx(0.0, abs=1e-12)
+    assert max(record.lrs[warmup.end:]) == pytest.approx(lr, rel=1e-6)
+
+
+def test_a_slow_spell_shrinks_only_while_it_lasts(tmp_path, monkeypatch):
+    """Another job slows the first iterations 4.5x; the refits after it, timed on the fast
+    iterations since the previous fit, lengthen the schedule back (never beyond the recipe's),
+    and every phase still ends annealed."""
+    schedulers, lr = _recipe_one_cycle(100)
+    _clock(monkeypatch, [45] * 12 + [10] * 10_000)
+    record = _Recorder()
+    runner = _toy_runner(tmp_path, [dict(type='TrainBudgetHook', minutes=25.0, fit_schedule=True,
+                                         calibrate_iters=3), record], max_iters=100,
+                         param_scheduler=schedulers, val_interval=10,
+                         optimizer=dict(type='AdamW', lr=lr, betas=(0.95, 0.99)))
+    runner.train()
+    fits = [f for f in record.fits if f is not None]
+    first, final = fits[0], fits[-1]
+    assert first < 60 and final > first + 20 and final <= 100, (first, final)
+    assert runner.iter == final
+    assert runner.message_hub.get_info('train_budget_stopped_at') is None
+    for s in runner.param_schedulers:
+        assert s.T_max == s.end - 1 - s.begin and s.end <= final
+    assert record.lrs[-1] == pytest.approx(lr * 1e-4, rel=1e-6)
+    assert runner.optim_wrapper.optimizer.param_groups[0]['betas'][0] == pytest.approx(0.95)

@@ -1,7 +1,6 @@
 """WZDx 4.2 feeds (rzdg/publish): the validator against the specification's required fields and
 enums, devices ordered in the direction of travel, refused zones, stable ids, the CLI."""
 import copy
-import importlib.util
 import json
 import uuid
 from pathlib import Path
@@ -19,6 +18,7 @@ from rzdg.publish.wzdx_spec import (WZDxValidationError, device_feed_errors,
                                     work_zone_feed_errors)
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 from rzdg.structures.frames import ENUFrame
+from cli_lib import tool_main
 
 REPO = Path(__file__).resolve().parents[1]
 ORIGIN = (48.7665, 11.4258)
@@ -304,10 +304,7 @@ def test_road_event_direction_is_the_ego_heading(dataset):
 
 
 def _geoloc_main():
-    spec = importlib.util.spec_from_file_location('geoloc_cli', REPO / 'tools' / 'geoloc.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main
+    return tool_main('geoloc')
 
 
 def test_cli_writes_both_feeds(dataset, tmp_path):

@@ -2,10 +2,15 @@
 
     python tools/make_sim.py --out data/rzdg_sim [--scenes N] [--frames F] [--seed S]
         [--origin LAT LON] [--heading-deg H] [--gps-noise-m 0.02] [--heading-noise-deg 2.0]
+        [--rig default|paper] [--lever-arm-m DX DY DZ] [--label-occluded]
         [--preset full|small] [--workers N] [--overwrite]
 
 Defaults reproduce the paper's simulated sensors (128 x 2048 LiDAR, 1280x720 camera with 90 deg
 HFOV, 20 mm / 2 deg GNSS/INS noise, 10 Hz); ``--preset small`` makes tiny fast scenes for tests.
+``--rig paper`` makes the poses the camera's (zero lever arm) and points the camera along the
+heading, as the paper's transform assumes; ``--lever-arm-m`` sets any camera offset from the
+GNSS/INS reference (the sensors stay on the car, the reference moves; rzdg/sim/poses.py).
+``--label-occluded`` labels hidden objects in view too, as the paper's CARLA annotation.
 Options left out take the preset's value. The same options and seed give the same bytes.
 """
 from __future__ import annotations
@@ -17,7 +22,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rzdg.sim.config import PRESETS, SimConfig  # noqa: E402
+from rzdg.sim.config import PRESETS, RIGS, SimConfig  # noqa: E402
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -34,6 +39,16 @@ def build_parser() -> argparse.ArgumentParser:
                    help='compass heading the ego starts in (0 = North, clockwise)')
     p.add_argument('--scene-spacing-m', type=float,
                    help='scene k starts k * this to the right of the first start')
+    rig = p.add_argument_group('rig (the GNSS/INS reference the poses locate, the camera yaw; '
+                               'frames of rzdg/structures/frames.py)')
+    rig.add_argument('--rig', choices=RIGS,
+                     help="'default': camera 1.60 m ahead, 0.06 m left of and 0.95 m above the "
+                          "GNSS/INS reference, yawed -0.2 deg; 'paper': the reference at the "
+                          'camera (zero lever arm), the camera along the heading, as the '
+                          "paper's transform assumes")
+    rig.add_argument('--lever-arm-m', nargs=3, type=float, metavar=('DX', 'DY', 'DZ'),
+                     help='camera position relative to the GNSS/INS reference, in its IMU '
+                          'frame (x forward, y left, z up; metres), replacing the rig default')
     noise = p.add_argument_group('GNSS/INS noise (white + optional Gauss-Markov bias)')
     noise.add_argument('--gps-noise-m', type=float)
     noise.add_argument('--heading-noise-deg', type=float)
@@ -52,6 +67,10 @@ def build_parser() -> argparse.ArgumentParser:
     sensors.add_argument('--image-noise', type=float)
     ann = p.add_argument_group('annotation and splits')
     ann.add_argument('--label-range-m', type=float)
+    ann.add_argument('--label-occluded', action='store_true', default=None,
+                     help='label every object in range and in the camera view, hidden or not '
+                          "(the paper's CARLA annotation; default: only objects with a visible "
+                          'pixel or a LiDAR return)')
     ann.add_argument('--key-every', type=int, help='every k-th frame is an annotated key frame')
     ann.add_argument('--seg-every', type=int, help='every k-th key frame gets a mask')
     ann.add_argument('--val-fraction', type=float)
@@ -77,7 +96,9 @@ def options_from_args(args) -> dict:
         'heading_bias_deg', 'bias_tau_s', 'lidar_beams', 'lidar_columns', 'lidar_range_m',
         'lidar_range_noise_m', 'lidar_dropout', 'hfov_deg', 'image_noise', 'label_range_m',
         'key_every', 'seg_every', 'val_fraction', 'test_fraction', 'distractor_density',
-        'barrier_mix', 'barrier_across_share')}
+        'barrier_mix', 'barrier_across_share', 'rig', 'label_occluded')}
+    if args.lever_arm_m is not None:
+        opts['lever_arm_m'] = tuple(args.lever_arm_m)
     if args.origin is not None:
         opts['origin_lat_deg'], opts['origin_lon_deg'] = args.origin
     if args.image_size is not None:

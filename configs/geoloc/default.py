@@ -4,7 +4,13 @@
 
 # AB3DMOT-style tracker: a 2 m gate widened by 0.1 m per metre of range (GNSS/INS heading noise
 # moves far detections most), measurement noise growing with range, 2 hits to confirm, 4 missed
-# key frames to die.
+# key frames to die. Each frame's detections first go through a BEV NMS at IoU 0.1 per class
+# (rzdg/tracking/preprocess.py): the detector's own NMS keeps overlaps up to 0.4, so that
+# barriers set end to end survive, and its duplicates would be born as tracks. Chosen on tuning
+# seed 7 with the confidence thresholds below (best F1 per class over min_confidence, by nms_iou
+# None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.887 / 0.898 / 0.898 / 0.898 / 0.898, barrier
+# 0.462 / 0.515 / 0.562 / 0.543 / 0.514 (each sweep as in the confidence comment, with
+# `--config` a copy of this file with that nms_iou).
 tracker = dict(
     type='RZDGTracker',
     score_thr=0.2,
@@ -14,9 +20,9 @@ tracker = dict(
             meas_std=0.1, meas_std_per_m=0.035, meas_yaw_std_rad=1.0),
     classes=dict(
         road_beacon=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2,
-                         max_age=4, gate_per_m=0.1),
+                         max_age=4, gate_per_m=0.1, nms_iou=0.1),
         barrier=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2, max_age=4,
-                     gate_per_m=0.1)))
+                     gate_per_m=0.1, nms_iou=0.1)))
 # tracklets of one static object split by a lost track are merged (rzdg/geo/merge.py)
 merge = dict(dist_m=1.0, sigma_k=2.0, max_m=3.0)
 # one position per tracklet: Tukey-weighted, range-dependent observation noise
@@ -42,17 +48,15 @@ confidence = dict(
     weights=dict(score=1.0, visibility=1.0, consistency=1.0),
     # Chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim, val split: 4 scenes, 100
     # key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped CPU PointPillars'
-    # predictions (the 1,757-iteration detector of benchmarks/results/learning.json), the lowest
-    # threshold of each class's highest F1 @ 1 m:
+    # predictions (the 2,400-iteration detector of benchmarks/results/learning.json, NMS at 0.4),
+    # the lowest threshold of each class's highest F1 @ 1 m:
     #   python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
-    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_new \
+    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_2400 \
     #       --data-root work_dirs/tuning/seed7
     #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
-    #       --pred work_dirs/tuning/pp_new/predictions --sweep-confidence \
+    #       --pred work_dirs/tuning/pp_2400/predictions --sweep-confidence \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
-    # road_beacon 0.30: F1 0.907 (P 0.978, R 0.846) against 0.763 unfiltered; barrier 0.30:
-    # F1 0.537 (P 0.818, R 0.400) against 0.234 unfiltered (0.500 over 0.20-0.24; the detector
-    # finds 60 % of these barriers at all). A tracker score_thr of 0.15 or 0.1 instead of 0.2
-    # gave no better F1 for either class (0.515 / 0.907 at best).
-    min_confidence=dict(road_beacon=0.30, barrier=0.30))
+    # road_beacon 0.32: F1 0.898 (P 0.957, R 0.846); barrier 0.36: F1 0.562 (P 0.947, R 0.400).
+    # The barriers' recall is the detector's: see README, Results.
+    min_confidence=dict(road_beacon=0.32, barrier=0.36))

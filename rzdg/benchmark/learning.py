@@ -115,7 +115,7 @@ def budget_events(train_dir: Path) -> dict:
     if not logs:
         raise FileNotFoundError(f'{train_dir}: no */*.log of a training run')
     text = logs[-1].read_text()
-    fitted = re.findall(r'TrainBudgetHook: .* shrunk to (\d+) iterations', text)
+    fitted = re.findall(r'TrainBudgetHook: .* (?:shrunk|lengthened) to (\d+) iterations', text)
     return {'fitted_iterations': int(fitted[-1]) if fitted else None,
             'hard_stop': bool(re.search(r'TrainBudgetHook: .* is the last', text))}
 

@@ -2,23 +2,24 @@
 
 Placed next to ``RZDGKittiMetric`` in a config's evaluator list, one ``tools/test.py`` run logs
 both tables: the split's predictions go, in memory, through the tracker, tracklet fusion and
-local->global transform of :mod:`rzdg.geo` against the surveyed positions. A split without geo
-ground truth is skipped with a log line. The metric writes no geo outputs: it keeps its last
-run (``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
+local->global transform of :mod:`rzdg.geo` against the surveyed positions. The boxes are those
+``RZDGKittiMetric`` scores and writes to its prediction files (:mod:`rzdg.evaluation.valid_boxes`,
+the detector's evaluated view), so ``tools/geoloc.py --pred`` on the files gives these numbers.
+A split without geo ground truth is skipped with a log line. The metric writes nothing: it keeps
+its last run (``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
 """
 from __future__ import annotations
 
 import os.path as osp
 from typing import Optional, Sequence
 
-import numpy as np
 from mmdet3d.registry import METRICS
 from mmengine.evaluator import BaseMetric
 from mmengine.logging import MMLogger
 
 from rzdg.datasets.readers import RZDGRoot
-from rzdg.evaluation.predictions import result_object, write_prediction_files
-from rzdg.structures.frames import lidar_boxes_to_cam
+from rzdg.evaluation.predictions import result_object
+from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
 from rzdg.utils.safe_pickle import load_info
 
 GEO_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m', 'median_error_m')
@@ -31,7 +32,9 @@ class RZDGGeoMetric(BaseMetric):
 
     ``config`` is a geo-localization config (``configs/geoloc/*.py``; None: ``default.py``),
     ``fusion`` / ``transform`` / ``frame`` / ``tracker_cfg`` override it as in
-    ``tools/geoloc.py``; ``pred_dir``, if given, also receives the prediction files.
+    ``tools/geoloc.py``. ``pcd_limit_range`` / ``default_cam_key`` define the evaluated view as
+    for ``RZDGKittiMetric`` (give both the same); ``score_thr`` > 0 drops more boxes than the
+    prediction files do.
     """
 
     default_prefix = 'geo'
@@ -39,8 +42,9 @@ class RZDGGeoMetric(BaseMetric):
     def __init__(self, data_root: str, ann_file: str, config=None, fusion: Optional[str] = None,
                  transform: Optional[str] = None, frame: Optional[str] = None,
                  tracker_cfg=None, threshold_m: float = 1.0, all_gt: bool = False,
-                 score_thr: float = 0.0, pred_dir: Optional[str] = None,
-                 collect_device: str = 'cpu', prefix: Optional[str] = None):
+                 score_thr: float = 0.0, pcd_limit_range: Sequence[float] = EVAL_RANGE,
+                 default_cam_key: Optional[str] = None, collect_device: str = 'cpu',
+                 prefix: Optional[str] = None):
         super().__init__(collect_device=collect_device, prefix=prefix)
         self.data_root = data_root
         self.ann_file = osp.join(data_root, ann_file)   # an absolute ann_file stays as it is
@@ -48,20 +52,17 @@ class RZDGGeoMetric(BaseMetric):
             config=config, fusion=fusion, transform=transform, frame=frame,
             tracker_cfg=tracker_cfg).items() if v is not None}
         self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
-        self.pred_dir = pred_dir
+        self.pcd_limit_range = tuple(pcd_limit_range)
+        self.default_cam_key = default_cam_key
         self.last_run = None     # the GeoRun of the last evaluation (None: skipped / none yet)
 
     def process(self, data_batch, data_samples: Sequence[dict]) -> None:
-        """Keep each frame's boxes (LiDAR ``x y z l w h yaw`` or camera ``x y z l h w ry``)."""
+        """Keep each frame's predictions (LiDAR or camera boxes, scores, labels) on the CPU."""
         for sample in data_samples:
             pred = sample['pred_instances_3d']
-            boxes = pred['bboxes_3d']
-            self.results.append(dict(
-                sample_idx=sample['sample_idx'],
-                box_type=type(boxes).__name__,
-                boxes=boxes.tensor[:, :7].detach().cpu().numpy().astype(np.float64),
-                scores=pred['scores_3d'].detach().cpu().numpy(),
-                labels=pred['labels_3d'].detach().cpu().numpy()))
+            self.results.append(dict(sample_idx=sample['sample_idx'], **{
+                key: pred[key].detach().to('cpu').clone()
+                for key in ('bboxes_3d', 'scores_3d', 'labels_3d')}))
 
     def compute_metrics(self, results: list) -> dict:
         from rzdg.geo.pipeline import geolocalize_split
@@ -70,19 +71,18 @@ class RZDGGeoMetric(BaseMetric):
         infos = load_info(self.ann_file)
         split = infos['metainfo'].get('split')
         # mmengine's sample_idx is the position in the (unfiltered) test data list
-        frames = [info['frame_id'] for info in infos['data_list']]
+        data_list = infos['data_list']
+        frames = [info['frame_id'] for info in data_list]
         root = RZDGRoot(self.data_root)
         scenes = {root.scene_of(frames[r['sample_idx']]) for r in results}
         if not any(s is not None and root.geo_gt(s) is not None for s in scenes):
             logger.info(f'geo-evaluation skipped: split {split!r} of {self.data_root} has no '
                         'sequences with geo ground truth (geo_gt/<scene>.txt)')
             return {}
-        detections, non_finite = self._detections(results, frames, root)
+        detections, non_finite = self._detections(results, data_list)
         if non_finite:
             logger.warning(f'geo-evaluation: {non_finite} predicted boxes with '
                            'non-finite values dropped')
-        if self.pred_dir:
-            write_prediction_files(self.pred_dir, detections)
         self.last_run = geolocalize_split(self.data_root, split=split, detections=detections,
                                           threshold_m=self.threshold_m, all_gt=self.all_gt,
                                           progress=False, **self.geo_options)
@@ -96,23 +96,19 @@ class RZDGGeoMetric(BaseMetric):
                             if per.get(k) is not None})
         return metrics
 
-    def _detections(self, results: list, frames: list, root: RZDGRoot) -> tuple[dict, int]:
-        """``{frame id: [scored KITTI object]}`` of the results, and how many non-finite
-        boxes were dropped."""
+    def _detections(self, results: list, data_list: list) -> tuple[dict, int]:
+        """``{frame id: [scored KITTI object]}`` of the boxes in the evaluated view (those the
+        prediction files hold), and how many non-finite boxes were dropped."""
         classes = self.dataset_meta['classes']
+        cam_key = evaluation_camera(data_list, self.default_cam_key, self.ann_file)
         detections, non_finite = {}, 0
         for r in results:
-            frame_id = frames[r['sample_idx']]
-            # a diverging model can emit inf / NaN boxes; they cannot be localized
-            finite = np.isfinite(r['boxes']).all(axis=1) & np.isfinite(r['scores'])
-            keep = (r['scores'] >= self.score_thr) & finite
-            non_finite += int((~finite).sum())
-            boxes = r['boxes'][keep]
-            if r['box_type'] == 'LiDARInstance3DBoxes':
-                cam = lidar_boxes_to_cam(boxes, root.calib(frame_id))   # x y z h w l ry
-            else:
-                cam = boxes[:, [0, 1, 2, 4, 5, 3, 6]]                   # x y z l h w ry -> h w l
-            detections[frame_id] = [
-                result_object(classes[int(label)], box[0:3], box[3:6], box[6], score)
-                for box, score, label in zip(cam, r['scores'][keep], r['labels'][keep])]
+            info = data_list[r['sample_idx']]
+            valid = valid_boxes(r, info['images'][cam_key], self.pcd_limit_range)
+            non_finite += valid['num_non_finite']
+            keep = valid['scores'] >= self.score_thr
+            detections[info['frame_id']] = [
+                result_object(classes[int(label)], box[0:3], box[[4, 5, 3]], box[6], score)
+                for box, score, label in zip(valid['box3d_camera'][keep],
+                                             valid['scores'][keep], valid['label_preds'][keep])]
         return detections, non_finite

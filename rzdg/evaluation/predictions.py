@@ -1,6 +1,6 @@
-"""3D predictions as KITTI result objects, one builder and one writer for both RZDG metrics:
-``RZDGKittiMetric`` writes them to ``pred_dir``, ``RZDGGeoMetric`` hands them to the geo
-pipeline in memory (and writes them too when given a ``pred_dir``)."""
+"""3D predictions as KITTI result objects, one builder for both RZDG metrics: ``RZDGKittiMetric``
+writes them to ``pred_dir``, ``RZDGGeoMetric`` hands the same boxes (rzdg/evaluation/valid_boxes.py)
+to the geo pipeline in memory."""
 from __future__ import annotations
 
 from pathlib import Path

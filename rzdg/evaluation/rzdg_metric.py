@@ -1,9 +1,11 @@
 """``RZDGKittiMetric``: mmdet3d's KittiMetric with the CPU evaluation and RZDG's class table.
 
-Prediction handling (LiDAR or camera boxes, 2D clipping, alpha, validity filter) is mmdet3d's
-``KittiMetric``; what changes: GT names come from the info file's own ``categories``, AP comes from
-:func:`rzdg.evaluation.kitti_cpu.kitti_eval_cpu` (no GPU), and per-frame 16-column prediction
-files (docs/dataset_format.md) are written atomically to ``pred_dir`` for ``tools/geoloc.py``.
+Prediction handling (LiDAR or camera boxes, 2D clipping, alpha) is mmdet3d's ``KittiMetric``;
+what changes: the boxes kept are :func:`rzdg.evaluation.valid_boxes.valid_boxes`' (the set
+``RZDGGeoMetric`` geo-localizes), GT names come from the info file's own ``categories``, AP
+comes from :func:`rzdg.evaluation.kitti_cpu.kitti_eval_cpu` (no GPU), and per-frame 16-column
+prediction files (docs/dataset_format.md) are written atomically to ``pred_dir`` for
+``tools/geoloc.py``.
 """
 from __future__ import annotations
 
@@ -20,6 +22,7 @@ from mmdet3d.registry import METRICS
 
 from rzdg.evaluation.kitti_cpu import DONT_CARE, get_protocol, kitti_eval_cpu
 from rzdg.evaluation.predictions import result_object, write_prediction_files
+from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
 from rzdg.structures.frames import wrap_angle_rad
 from rzdg.utils.safe_pickle import load_info
 
@@ -71,6 +74,8 @@ class RZDGKittiMetric(KittiMetric):
         min_overlap: if set, one IoU threshold for 2D, BEV and 3D instead of the protocol's.
         default_cam_key: camera of ``info['images']`` to project with; None picks the only
             camera with ``cam2img``, else 'CAM2'.
+        ``pcd_limit_range`` and ``default_cam_key`` define the evaluated view; give
+        ``RZDGGeoMetric`` the same ones.
     Keys of the 3D head have no head prefix (``RZDG/road_beacon_3D_AP40_moderate``,
     ``RZDG/mAP_3D_AP40_moderate``); other heads are prefixed (``pred_instances/RZDG/...``).
     """
@@ -78,7 +83,7 @@ class RZDGKittiMetric(KittiMetric):
     def __init__(self,
                  ann_file: str,
                  metric: Union[str, List[str]] = 'bbox',
-                 pcd_limit_range: Sequence[float] = (0, -40, -3, 70.4, 40, 0.0),
+                 pcd_limit_range: Sequence[float] = EVAL_RANGE,
                  prefix: Optional[str] = None,
                  pklfile_prefix: Optional[str] = None,
                  default_cam_key: Optional[str] = None,
@@ -127,15 +132,13 @@ class RZDGKittiMetric(KittiMetric):
         return data_list
 
     def _resolve_cam_key(self):
-        if self.cam_key_arg:
-            self.default_cam_key = self.cam_key_arg
-            return
-        images = self.data_infos[0].get('images', {}) if self.data_infos else {}
-        cams = [k for k, v in images.items() if isinstance(v, dict) and 'cam2img' in v]
-        self.default_cam_key = cams[0] if len(cams) == 1 else 'CAM2'
-        if self.default_cam_key not in images:
-            raise ValueError(f'{self.ann_file}: no camera {self.default_cam_key!r} in '
-                             f'info["images"] ({sorted(images)}); set default_cam_key')
+        self.default_cam_key = evaluation_camera(self.data_infos, self.cam_key_arg,
+                                                 self.ann_file)
+
+    def convert_valid_bboxes(self, box_dict: dict, info: dict) -> dict:
+        """The frame's boxes in the evaluated view (:func:`valid_boxes`), as KittiMetric's."""
+        return valid_boxes(box_dict, info['images'][self.default_cam_key],
+                           self.pcd_limit_range)
 
     # ------------------------------------------------------------ evaluation
     def compute_metrics(self, results: List[dict]) -> Dict[str, float]:

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from rzdg.structures.frames import (Calibration, ENUFrame, Pose, apply_transform,
-                                    lidar_points_to_wgs84)
+                                    consecutive_motion, lidar_points_to_wgs84)
 
 
 def cam_to_wgs84(points_rect, calib: Calibration, pose: Pose):
@@ -46,11 +46,17 @@ class SceneFrame:
                 cache[key] = (v2i, v2i @ calib.cam_rect_to_lidar)
             velo_to_imu.append(cache[key][0])
             rect_to_imu.append(cache[key][1])
+        self.rect_to_imu = np.array(rect_to_imu)
         self.lidar_to_enu = imu_to_enu @ np.array(velo_to_imu)
-        self.rect_to_enu = imu_to_enu @ np.array(rect_to_imu)
+        self.rect_to_enu = imu_to_enu @ self.rect_to_imu
 
     def __len__(self):
         return len(self.poses)
+
+    def lidar_motion(self) -> np.ndarray:
+        """(N, 4, 4): frame k-1's LiDAR coordinates -> frame k's (identity at k = 0), the ego
+        motion between frames from the poses (AB3DMOT's ego-motion compensation)."""
+        return consecutive_motion(self.lidar_to_enu)
 
     def rect_to_enu_points(self, frame_idx: int, points_rect) -> np.ndarray:
         return apply_transform(self.rect_to_enu[frame_idx], np.atleast_2d(points_rect))

@@ -1,9 +1,10 @@
 """Tracklet fusion: one position per tracklet from its observations.
 
 - ``lf``: the paper's last frame: the observation of the tracklet's last frame.
-- ``wa``: the paper's "weighted average": the mean of the tracklet's camera-frame positions,
-  transformed with the mean of its frames' GNSS/INS poses (positions averaged in the scene's
-  ENU frame, angles by circular means, never raw longitudes or headings).
+- ``wa``: the paper's "weighted average" ("the center of each tracklet and averaging the
+  GPS/IMU data for frames in that tracklet"): the mean of the tracklet's camera-frame
+  positions, transformed with the mean of its frames' GNSS/INS poses (positions averaged in
+  the scene's ENU frame, angles by circular means, never raw longitudes or headings).
 - ``mean``: every observation transformed to the scene ENU frame first, then averaged there.
 - ``wmean``: as ``mean``, weighted by score / sigma_i^2 with sigma_i^2 = sigma0^2 +
   (sigma_per_m * range_i)^2: near observations (smaller box error, less leverage of heading
@@ -23,11 +24,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from rzdg.geo.exact import SceneFrame
-from rzdg.geo.paper import paper_cam_to_latlon
+from rzdg.geo.paper import PAPER_TRANSFORMS, paper_rect_to_latlon
 from rzdg.structures.frames import Pose
 
 FUSIONS = ('lf', 'wa', 'mean', 'wmean', 'robust', 'nearest')
-TRANSFORMS = ('exact', 'paper', 'paper_signed')
+TRANSFORMS = ('exact', *PAPER_TRANSFORMS)
 
 
 @dataclass(frozen=True)
@@ -85,10 +86,11 @@ def observation_enu(scene: SceneFrame, frame_idx, rect, transform: str) -> np.nd
     if transform == 'exact':
         mats = scene.rect_to_enu[frame_idx]
         return np.einsum('kij,kj->ki', mats[:, :3, :3], rect) + mats[:, :3, 3]
-    if transform in ('paper', 'paper_signed'):
+    if transform in PAPER_TRANSFORMS:
+        # eqs. (1)-(7) from the camera: each frame's pose moved by its calibration's lever arm
         pose = np.array([scene.poses[i].as_array() for i in frame_idx]).reshape(-1, 6)
-        lat, lon = paper_cam_to_latlon(rect[:, 0], rect[:, 2], pose[:, 0], pose[:, 1],
-                                       pose[:, 5], signed=transform == 'paper_signed')
+        lat, lon = paper_rect_to_latlon(rect, pose[:, 0], pose[:, 1], pose[:, 5],
+                                        scene.rect_to_imu[frame_idx, :3, 3], transform)
         return scene.from_wgs84(lat, lon, pose[:, 2])
     raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
 
@@ -97,14 +99,13 @@ def _wa(obs_idx, obs: SceneObservations, scene: SceneFrame, transform: str) -> n
     frames = obs.frame_idx[obs_idx]
     centre = obs.rect[obs_idx].mean(axis=0)
     pose = mean_pose(scene, frames)
+    # the mean point is in the camera frame; its calibration is the last frame's
+    rect_to_imu = scene.rect_to_imu[frames[-1]]
     if transform == 'exact':
-        # the mean point is in the camera frame; its calibration is the last frame's
-        last = frames[-1]
-        rect_to_imu = np.linalg.inv(scene.imu_to_enu[last]) @ scene.rect_to_enu[last]
         mat = scene.pose_to_enu(pose) @ rect_to_imu
         return mat[:3, :3] @ centre + mat[:3, 3]
-    lat, lon = paper_cam_to_latlon(centre[0], centre[2], pose.lat_deg, pose.lon_deg,
-                                   pose.yaw_deg, signed=transform == 'paper_signed')
+    lat, lon = paper_rect_to_latlon(centre, pose.lat_deg, pose.lon_deg, pose.yaw_deg,
+                                    rect_to_imu[:3, 3], transform)
     return scene.from_wgs84(lat, lon, pose.alt_m)[0]
 
 

@@ -125,6 +125,13 @@ def _scene_boxes(scene: SceneData, geo: SceneFrame, world: bool):
     return frame_idx, cam[:, :3], boxes, ranges
 
 
+def tracking_frame_motion(geo: SceneFrame, world: bool) -> np.ndarray:
+    """(N, 4, 4): each key frame's tracking frame from the previous one's, what the tracker's
+    ego-motion compensation applies: the ego motion between the frames' LiDAR frames from the
+    poses (tracking frame ``sensor``), the identity in the scene's ENU frame (``world``)."""
+    return np.tile(np.eye(4), (len(geo), 1, 1)) if world else geo.lidar_motion()
+
+
 def localize_scene(scene: SceneData, config: dict | None = None,
                    confirm: bool = True) -> list[GeoPrediction]:
     """Track a scene's boxes, fuse every tracklet, weigh its evidence and place it in WGS84, as
@@ -147,11 +154,12 @@ def localize_scene(scene: SceneData, config: dict | None = None,
         np.zeros(0, dtype=object)
     scores = np.concatenate([f.scores for f in scene.frames]) if len(boxes) else np.zeros(0)
     tracker = RZDGTracker.from_config(config['tracker'])
+    motion = tracking_frame_motion(geo, frame == 'world')
     starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
     for i, fr in enumerate(scene.frames):
         sl = slice(starts[i], starts[i + 1])
         tracker.step(boxes[sl], classes[sl], scores[sl], det_ids=np.arange(sl.start, sl.stop),
-                     ranges=ranges[sl], timestamp=fr.timestamp_s)
+                     ranges=ranges[sl], timestamp=fr.timestamp_s, ego_motion=motion[i])
     tracklets = tracker.finish()
     if not tracklets:
         return []

@@ -2,11 +2,22 @@
 from __future__ import annotations
 
 import dataclasses
+import math
+import numbers
 from dataclasses import dataclass
 
 from rzdg.sim.barriers import DEFAULT_MIX, BarrierStyle
+from rzdg.sim.poses import CAMERA_MOUNT, IMU_HEIGHT_M, RIGS as RIG_SPECS, rig_geometry
 
 PRESETS = ('full', 'small')
+RIGS = tuple(RIG_SPECS)
+# a GNSS/INS reference on the car: camera - reference within |forward|, |left| (m), the
+# reference's height above the road within a range (m)
+MAX_LEVER_ARM_M = (5.0, 2.0)
+REFERENCE_HEIGHT_RANGE_M = (0.0, 4.0)
+# options recorded in sim_config.json only when they differ from these defaults, so that the
+# record of a dataset written before they existed still describes it
+_RECORDED_IF_SET = {'rig': 'default', 'lever_arm_m': None, 'label_occluded': False}
 
 
 @dataclass(frozen=True)
@@ -24,6 +35,12 @@ class SimConfig:
     heading_deg: float = 90.0          # compass heading (0 = North, clockwise) of every start
     scene_spacing_m: float = 2000.0    # scene k starts k * spacing to the right of scene 0's start
     frame_rate_hz: float = 10.0
+    # rig (rzdg.sim.poses): 'default' (GNSS/INS reference 1.60 m behind, 0.06 m right of and
+    # 0.95 m below the camera) or 'paper' (the poses are the camera's, which looks along the
+    # heading); lever_arm_m, the camera relative to the reference in its IMU frame (x forward,
+    # y left, z up: rzdg.structures.frames), replaces the rig's; the sensors never move
+    rig: str = 'default'
+    lever_arm_m: tuple[float, float, float] | None = None
     # GNSS/INS error model (rzdg.sim.poses): white noise plus an optional Gauss-Markov bias
     gps_noise_m: float = 0.02          # 1-sigma white position noise per E/N/U axis
     heading_noise_deg: float = 2.0     # 1-sigma white heading noise
@@ -46,6 +63,9 @@ class SimConfig:
     image_noise: float = 2.0           # 1-sigma pixel noise in grey levels
     # annotation
     label_range_m: float = 100.0       # 3D boxes only for objects this close to the camera, in FOV
+    # label the objects in range and view hidden or not, as the paper's CARLA annotation does
+    # (False: only those with a visible pixel or a LiDAR return, rzdg.sim.labels)
+    label_occluded: bool = False
     key_every: int = 1                 # every k-th frame of a scene is an annotated key frame
     seg_every: int = 1                 # every k-th key frame also gets a segmentation mask
     val_fraction: float = 0.2
@@ -82,6 +102,7 @@ class SimConfig:
         if not 0 < self.hfov_deg < 170:
             raise ValueError(f'hfov_deg must be in (0, 170), got {self.hfov_deg}')
         self.barrier_style()           # validates the mix and the across share
+        self._check_rig()
         if not self.lidar_vfov_min_deg < self.lidar_vfov_max_deg:
             raise ValueError('lidar_vfov_min_deg must be below lidar_vfov_max_deg')
 
@@ -113,8 +134,45 @@ class SimConfig:
         values.update({k: v for k, v in overrides.items() if v is not None})
         return cls(**values)
 
+    def _check_rig(self):
+        if self.rig not in RIGS:
+            raise ValueError(f'unknown rig {self.rig!r}, expected one of {RIGS}')
+        if self.lever_arm_m is None:
+            return
+        lever = tuple(self.lever_arm_m)
+        if len(lever) != 3 or not all(isinstance(v, numbers.Real) and math.isfinite(v)
+                                      for v in lever):
+            raise ValueError(f'lever_arm_m must be three finite numbers DX DY DZ (m), got '
+                             f'{self.lever_arm_m!r}')
+        object.__setattr__(self, 'lever_arm_m', tuple(float(v) for v in lever))
+        dx, dy, dz = self.lever_arm_m
+        if self.rig == 'paper' and any(self.lever_arm_m):
+            raise ValueError(f'rig paper puts the camera at the GNSS/INS reference (lever arm '
+                             f'0 0 0); got lever_arm_m {self.lever_arm_m}: use rig default')
+        if abs(dx) > MAX_LEVER_ARM_M[0] or abs(dy) > MAX_LEVER_ARM_M[1]:
+            raise ValueError(f'lever_arm_m {self.lever_arm_m}: the camera must stay on the car, '
+                             f'|DX| <= {MAX_LEVER_ARM_M[0]} m and |DY| <= {MAX_LEVER_ARM_M[1]} m '
+                             'from the GNSS/INS reference (metres, not centimetres)')
+        low, high = REFERENCE_HEIGHT_RANGE_M
+        camera_height_m = IMU_HEIGHT_M + CAMERA_MOUNT[0][2]
+        if not low <= camera_height_m - dz <= high:
+            raise ValueError(f'lever_arm_m DZ {dz} puts the GNSS/INS reference '
+                             f'{camera_height_m - dz:.2f} m above the road (the camera is '
+                             f'{camera_height_m:.2f} m above it); it must be within '
+                             f'[{low}, {high}] m')
+
+    def rig_geometry(self):
+        """``(camera mount, reference_m)`` of the rig (:func:`rzdg.sim.poses.rig_geometry`)."""
+        return rig_geometry(self.rig, self.lever_arm_m)
+
     def barrier_style(self) -> BarrierStyle:
         return BarrierStyle(self.barrier_mix, self.barrier_across_share)
 
     def to_dict(self) -> dict:
-        return dataclasses.asdict(self)
+        """The options as ``sim_config.json`` records them (the newer options left out at
+        their defaults: see ``_RECORDED_IF_SET``)."""
+        out = dataclasses.asdict(self)
+        for name, default in _RECORDED_IF_SET.items():
+            if out[name] == default:
+                del out[name]
+        return out

@@ -77,7 +77,8 @@ class Rig:
 
 
 def make_rig(config: SimConfig) -> Rig:
-    calib = ego.make_calibration(config.image_width, config.image_height, config.hfov_deg)
+    calib = ego.make_calibration(config.image_width, config.image_height, config.hfov_deg,
+                                 *config.rig_geometry())
     lidar = Lidar(config.lidar_beams, config.lidar_columns, config.lidar_vfov_min_deg,
                   config.lidar_vfov_max_deg, config.lidar_range_m, config.lidar_range_noise_m,
                   config.lidar_dropout)
@@ -123,7 +124,7 @@ def build_scene(config: SimConfig, index: int) -> Scene:
     start_yaw = float(compass_deg_to_enu_yaw_rad(config.heading_deg))
     layout = make_layout(_rng(config, index, 0), start_yaw, config.frames * dt, config.compact,
                          config.distractor_density, config.barrier_style())
-    imu_to_enu = ego.true_trajectory(layout, config.frames, dt)
+    imu_to_enu = ego.true_trajectory(layout, config.frames, dt, config.rig_geometry()[1])
     look = _rng(config, index, 1)
     sun_az, sun_el = look.uniform(0, 2 * np.pi), np.radians(look.uniform(25, 65))
     sun = np.array([np.cos(sun_el) * np.cos(sun_az), np.cos(sun_el) * np.sin(sun_az),
@@ -160,7 +161,7 @@ def render_frame(scene: Scene, rig: Rig, config: SimConfig, k: int) -> Frame:
     targets = [i for i, o in enumerate(scene.objects) if o.is_target]
     render = rig.camera.render(scene, cam_to_world, rng, config.image_noise, targets)
     labels, ids = frame_labels(scene, rig.calib, lidar_to_world, cam_to_world, render, scan,
-                               config.label_range_m)
+                               config.label_range_m, not config.label_occluded)
     return Frame(scan.points, scan.owner, render.image, render.mask, labels, ids)
 
 

@@ -3,7 +3,9 @@
 An object is labelled when its box centre is within ``label_range_m`` of the camera and it is in
 the camera's field of view: at least one of its pixels is visible, or at least one of its LiDAR
 returns projects into the image (so objects hidden from the camera but seen by the LiDAR keep
-their box). Then
+their box); with ``require_visible=False`` (``SimConfig.label_occluded``, the paper's CARLA
+annotation: objects within 100 m in the camera's FOV) hidden ones too, as long as their box
+projects into the image. Then
 - 2D box: the 3D box's 8 corners (edges clipped at the near plane) projected, and the rectangle
   clipped to the image [0, W-1] x [0, H-1];
 - truncated: 1 - (clipped rectangle area) / (unclipped rectangle area);
@@ -37,7 +39,8 @@ def world_box_corners(boxes_world: np.ndarray) -> np.ndarray:
     return box_corners(centre, boxes_world[:, 3:6] / 2, boxes_world[:, 6])
 
 
-def frame_labels(scene, calib, lidar_to_world, cam_to_world, render, scan, label_range_m):
+def frame_labels(scene, calib, lidar_to_world, cam_to_world, render, scan, label_range_m,
+                 require_visible: bool = True):
     """-> (list of LabelObject, list of geo object ids), targets ordered by object id."""
     targets = [i for i, o in enumerate(scene.objects) if o.is_target]
     if not targets:
@@ -65,7 +68,7 @@ def frame_labels(scene, calib, lidar_to_world, cam_to_world, render, scan, label
     for k, index in enumerate(targets):
         if not (in_range[k] and in_front[k]):
             continue
-        if visible[index] == 0 and lidar_seen[index] == 0:
+        if require_visible and visible[index] == 0 and lidar_seen[index] == 0:
             continue
         x1, y1 = max(lo[k, 0], 0.0), max(lo[k, 1], 0.0)
         x2, y2 = min(hi[k, 0], width - 1.0), min(hi[k, 1], height - 1.0)

@@ -58,6 +58,17 @@ def invert_rigid(mat4: np.ndarray) -> np.ndarray:
     return out
 
 
+def consecutive_motion(sensor_to_world: np.ndarray) -> np.ndarray:
+    """(N, 4, 4) sensor -> world transforms of a sequence -> (N, 4, 4) transforms that take
+    frame k-1's sensor coordinates into frame k's (the identity at k = 0): the ego motion as a
+    tracker working in the sensor frame sees it."""
+    mats = np.asarray(sensor_to_world, dtype=np.float64).reshape(-1, 4, 4)
+    out = np.tile(np.eye(4), (len(mats), 1, 1))
+    for k in range(1, len(mats)):
+        out[k] = invert_rigid(mats[k]) @ mats[k - 1]
+    return out
+
+
 def apply_transform(mat4: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Apply a 4x4 transform to (N, 3) points."""
     points = np.asarray(points, dtype=np.float64)
@@ -102,6 +113,16 @@ class Calibration:
     @property
     def Tr_velo_to_imu(self) -> np.ndarray:
         return invert_rigid(self.Tr_imu_to_velo)
+
+    @property
+    def cam_rect_to_imu(self) -> np.ndarray:
+        return self.Tr_velo_to_imu @ self.cam_rect_to_lidar
+
+    @property
+    def camera_lever_arm_m(self) -> np.ndarray:
+        """(3,) camera-rect origin in the IMU frame (x forward, y left, z up): where the camera
+        sits relative to the GNSS/INS reference point that the poses locate."""
+        return self.cam_rect_to_imu[:3, 3].copy()
 
     @property
     def lidar_to_image(self) -> np.ndarray:

@@ -45,6 +45,18 @@ def _bev_polygons(boxes) -> np.ndarray:
     return shapely.polygons(corners)
 
 
+def bev_iou(boxes_a, boxes_b) -> np.ndarray:
+    """(N, M) IoU of the rotated footprints seen from above (via shapely)."""
+    a = np.asarray(boxes_a, dtype=np.float64).reshape(-1, 7)
+    b = np.asarray(boxes_b, dtype=np.float64).reshape(-1, 7)
+    if len(a) == 0 or len(b) == 0:
+        return np.zeros((len(a), len(b)))
+    inter = shapely.area(shapely.intersection(_bev_polygons(a)[:, None],
+                                              _bev_polygons(b)[None, :]))
+    union = (a[:, 3] * a[:, 4])[:, None] + (b[:, 3] * b[:, 4])[None, :] - inter
+    return inter / np.maximum(union, 1e-12)
+
+
 def iou_3d(boxes_a, boxes_b, generalized: bool = False) -> np.ndarray:
     """(N, M) 3D IoU of rotated boxes (BEV polygon overlap x vertical overlap, via shapely).
 

@@ -71,6 +71,18 @@ class BatchedCVKF:
         s[:, _VVAR] += self._qv * dt
         s[:, YAW] = wrap(s[:, YAW])
 
+    def move(self, motion):
+        """Carry every track into another frame by the 4x4 rigid ``motion``, as
+        :meth:`ConstantVelocityKF.move`.  P is left as is: its position, position-velocity and
+        velocity blocks are each a multiple of the identity (every axis has the same P0, Q and
+        R), which a rotation does not change."""
+        motion = np.asarray(motion, dtype=np.float64)
+        rot, s = motion[:3, :3], self.rows
+        s[:, 0:3] = s[:, 0:3] @ rot.T + motion[:3, 3]
+        s[:, DIM_Z:DIM_X] = s[:, DIM_Z:DIM_X] @ rot.T
+        head = np.column_stack([np.cos(s[:, YAW]), np.sin(s[:, YAW])]) @ rot[:2, :2].T
+        s[:, YAW] = wrap(np.arctan2(head[:, 1], head[:, 0]))
+
     def measurement_var(self, ranges) -> np.ndarray:
         """(N,) position measurement variance of detections at ``ranges`` metres."""
         p = self.params

@@ -17,7 +17,8 @@ from rzdg.tracking.association import MATCHERS, METRICS
 class ClassTrackerConfig:
     """Settings of one class: ``gate`` is a max distance (m) for ``dist_3d``, in sigmas for
     ``m_dis``, or a min (G)IoU; ``gate_per_m`` widens a ``dist_3d`` gate by that many metres
-    per metre of range."""
+    per metre of range; ``nms_iou``: before association, a detection whose BEV IoU with a
+    higher-scored one of its class exceeds this is dropped (None: all kept, as AB3DMOT)."""
 
     metric: str = 'dist_3d'
     gate: float = 2.0
@@ -25,6 +26,7 @@ class ClassTrackerConfig:
     min_hits: int = 1
     max_age: int = 1
     gate_per_m: float = 0.0
+    nms_iou: float | None = None
 
     def __post_init__(self):
         if self.metric not in METRICS:
@@ -33,6 +35,8 @@ class ClassTrackerConfig:
             raise ValueError(f'unknown matcher {self.matcher!r}; expected one of {MATCHERS}')
         if self.gate_per_m and self.metric != 'dist_3d':
             raise ValueError('gate_per_m applies to the dist_3d metric only')
+        if self.nms_iou is not None and not 0.0 <= self.nms_iou < 1.0:
+            raise ValueError(f'nms_iou must be in [0, 1) or None, got {self.nms_iou}')
 
     @classmethod
     def from_dict(cls, cfg: dict) -> 'ClassTrackerConfig':

@@ -101,6 +101,22 @@ class ConstantVelocityKF:
         self.kf.predict()
         self.kf.x[YAW, 0] = _wrap(self.kf.x[YAW, 0])
 
+    def move(self, motion):
+        """Carry the track into another frame by the 4x4 rigid ``motion`` (ego-motion
+        compensation): centre moved, centre and velocity rotated, yaw turned with the box's
+        heading; P becomes A P A' with A the state's Jacobian (yaw's taken as 1, exact for a
+        turn about the vertical)."""
+        motion = np.asarray(motion, dtype=np.float64)
+        rot = motion[:3, :3]
+        x = self.kf.x[:, 0]
+        x[0:3] = rot @ x[0:3] + motion[:3, 3]
+        x[DIM_Z:] = rot @ x[DIM_Z:]
+        head = rot[:2, :2] @ np.array([math.cos(x[YAW]), math.sin(x[YAW])])
+        x[YAW] = _wrap(math.atan2(head[1], head[0]))
+        jac = np.eye(DIM_X)
+        jac[0:3, 0:3] = jac[DIM_Z:, DIM_Z:] = rot
+        self.kf.P = jac @ self.kf.P @ jac.T
+
     def update(self, box, range_m: float = 0.0):
         z = np.array(box, dtype=np.float64).reshape(DIM_Z, 1)  # a copy: the yaw is edited
         # AB3DMOT orientation correction: a box and its 180-degree flip are the same box,

@@ -1,10 +1,17 @@
 """AB3DMOT-style multi-object tracker: one tracker per class, Kalman prediction, gated
 one-to-one association, life cycle; confirmed tracks come out as :class:`Tracklet`s.
+Each frame's detections first pass a score threshold and, per class, an optional BEV NMS.
 
 Boxes are ``(x, y, z_bottom, l, w, h, yaw)`` in one z-up metric frame per step: the frame's
 LiDAR frame (tracking frame ``'sensor'``, the paper: static objects move with minus the ego
 motion) or the scene's ENU frame (``'world'``: static objects stay put).  The caller converts boxes
 (see :mod:`rzdg.geo.pipeline`); the tracker itself does not care which frame it is.
+
+Ego-motion compensation (``ego_motion_compensation``, AB3DMOT's ``ego_com``): each step, the
+tracks are predicted in the previous step's frame and then carried into this step's frame by
+the caller's ``ego_motion`` (from the poses), before association: static objects then stay
+where the prediction puts them however far the ego moved.  (AB3DMOT moves the centres only;
+here the whole box state moves rigidly, the same centres.)
 """
 from __future__ import annotations
 
@@ -18,6 +25,7 @@ from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.config import ClassTrackerConfig
 from rzdg.tracking.lifecycle import LifeCycle
 from rzdg.tracking.motion import KFParams
+from rzdg.tracking.preprocess import suppress_duplicates
 
 
 @dataclass
@@ -61,17 +69,19 @@ class RZDGTracker:
     ``classes`` maps a class name to its :class:`ClassTrackerConfig` dict (``'default'`` covers
     others; None: ClassTrackerConfig's defaults for every class), ``score_thr`` drops weaker
     detections, ``use_timestamps`` makes the velocity per second (else per step, as AB3DMOT),
-    ``kf`` the :class:`KFParams`.
+    ``kf`` the :class:`KFParams`, ``ego_motion_compensation`` moves the predicted tracks by
+    each step's ``ego_motion`` (module doc).
     """
 
     def __init__(self, classes: dict | None = None, score_thr: float = 0.2,
                  use_timestamps: bool = False, early_output: bool = False,
-                 kf: dict | None = None, **unused):
+                 kf: dict | None = None, ego_motion_compensation: bool = False, **unused):
         unused.pop('type', None)
         if unused:
             raise ValueError(f'unknown tracker keys {sorted(unused)}')
         self.score_thr = float(score_thr)
         self.use_timestamps, self.early_output = bool(use_timestamps), bool(early_output)
+        self.ego_motion_compensation = bool(ego_motion_compensation)
         classes = {'default': {}} if classes is None else classes
         self.class_cfgs = {c: ClassTrackerConfig.from_dict(dict(v)) for c, v in classes.items()}
         self.kf_params = KFParams.from_dict(kf)
@@ -148,11 +158,35 @@ class RZDGTracker:
             return np.zeros(0, np.int64), np.zeros(0, np.int64)
         return np.concatenate(dets), np.concatenate(rows)
 
+    def _preprocess(self, boxes, classes, scores) -> np.ndarray:
+        """Indices of the detections that enter association: at least ``score_thr``, then
+        each class's duplicates suppressed (:mod:`rzdg.tracking.preprocess`)."""
+        keep = np.flatnonzero(scores >= self.score_thr)
+        thresholds = {}
+        for cls in dict.fromkeys(classes[keep].tolist()):
+            cfg = self.class_cfgs.get(cls, self.class_cfgs.get('default'))
+            thresholds[cls] = None if cfg is None else cfg.nms_iou
+        if not any(t is not None for t in thresholds.values()):
+            return keep
+        return keep[suppress_duplicates(boxes[keep], classes[keep], scores[keep], thresholds)]
+
+    def _compensate_ego_motion(self, ego_motion):
+        """The named stage between prediction and association (module doc)."""
+        if ego_motion is None:
+            raise ValueError('ego_motion_compensation is on: every step after the first needs '
+                             'the ego_motion (4x4, previous frame -> this frame)')
+        motion = np.asarray(ego_motion, dtype=np.float64)
+        if motion.shape != (4, 4):
+            raise ValueError(f'ego_motion must be a 4x4 transform, got shape {motion.shape}')
+        self._kf.move(motion)
+
     def step(self, boxes, classes, scores=None, det_ids=None, ranges=None,
-             timestamp: float | None = None) -> np.ndarray:
+             timestamp: float | None = None, ego_motion=None) -> np.ndarray:
         """Track one frame.  ``boxes`` (N, 7), ``classes`` (N,) names, ``scores`` (N,)
         (default 1), ``det_ids`` the caller's ids (default 0..N-1), ``ranges`` (N,) metres from
-        the sensor (default 0).  Returns each detection's track id, -1 below ``score_thr``."""
+        the sensor (default 0), ``ego_motion`` the 4x4 rigid transform from the previous step's
+        frame to this one's (used with ``ego_motion_compensation``).  Returns each detection's
+        track id, -1 below ``score_thr`` or suppressed as a duplicate."""
         boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
         n = len(boxes)
         classes = np.asarray(classes, dtype=object).reshape(n)
@@ -168,11 +202,13 @@ class RZDGTracker:
                                      f'{self._last_time}')
             self._last_time = float(timestamp)
         out = np.full(n, -1, dtype=np.int64)
-        keep = np.flatnonzero(scores >= self.score_thr)
+        keep = self._preprocess(boxes, classes, scores)
         step, kf, meta = self._step, self._kf, self._meta
         self._step += 1
         if len(meta):
             kf.predict(dt)
+        if self.ego_motion_compensation and step > 0:
+            self._compensate_ego_motion(ego_motion)
         if not len(keep) and not len(meta):
             return out
         boxes, scores, det_ids, ranges = boxes[keep], scores[keep], det_ids[keep], ranges[keep]
