@@ -8,6 +8,12 @@ train_pipeline = [dict(step, img_scale=img_scale) if step['type'] == 'AffineResi
                   for step in _base_.train_pipeline]
 test_pipeline = [dict(step, img_scale=img_scale) if step['type'] == 'AffineResize' else step
                  for step in _base_.test_pipeline]
+# the DLA neck's deformable convolutions (mmdet3d's DLANeck default, DCNv2) as plain 3x3 convs:
+# mmcv's CPU DCNv2 runs on one thread and made a training step at batch 4 cost 67.3 s instead of
+# 4.5 s (tools/benchmark_cpu_step.py on seed 2026's data, with and without this line; the latter
+# in benchmarks/results/cpu_step.json), i.e. ~50 iterations in the 60-min budget; the paper's
+# GPU recipe keeps them
+model = dict(neck=dict(use_dcn=False))
 # batch 4 (paper 8), 2 loader workers for 2 cores
 train_dataloader = dict(batch_size=4, num_workers=2, dataset=dict(pipeline=train_pipeline))
 val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
