@@ -104,7 +104,7 @@ class RZDGGeoMetric(BaseMetric):
         detections, non_finite = {}, 0
         for r in results:
             info = data_list[r['sample_idx']]
-            valid = valid_boxes(r, info['images'][cam_key], self.pcd_limit_range)
+            valid = valid_boxes(r, info, cam_key, self.pcd_limit_range)
             non_finite += valid['num_non_finite']
             keep = valid['scores'] >= self.score_thr
             detections[info['frame_id']] = [

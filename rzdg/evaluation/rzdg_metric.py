@@ -137,8 +137,7 @@ class RZDGKittiMetric(KittiMetric):
 
     def convert_valid_bboxes(self, box_dict: dict, info: dict) -> dict:
         """The frame's boxes in the evaluated view (:func:`valid_boxes`), as KittiMetric's."""
-        return valid_boxes(box_dict, info['images'][self.default_cam_key],
-                           self.pcd_limit_range)
+        return valid_boxes(box_dict, info, self.default_cam_key, self.pcd_limit_range)
 
     # ------------------------------------------------------------ evaluation
     def compute_metrics(self, results: List[dict]) -> Dict[str, float]:

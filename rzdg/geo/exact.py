@@ -42,8 +42,7 @@ class SceneFrame:
             key = (calib.Tr_imu_to_velo.tobytes(), calib.Tr_velo_to_cam.tobytes(),
                    calib.R0_rect.tobytes())
             if key not in cache:
-                v2i = calib.Tr_velo_to_imu
-                cache[key] = (v2i, v2i @ calib.cam_rect_to_lidar)
+                cache[key] = (calib.Tr_velo_to_imu, calib.cam_rect_to_imu)
             velo_to_imu.append(cache[key][0])
             rect_to_imu.append(cache[key][1])
         self.rect_to_imu = np.array(rect_to_imu)

@@ -51,10 +51,14 @@ def bev_iou(boxes_a, boxes_b) -> np.ndarray:
     b = np.asarray(boxes_b, dtype=np.float64).reshape(-1, 7)
     if len(a) == 0 or len(b) == 0:
         return np.zeros((len(a), len(b)))
-    inter = shapely.area(shapely.intersection(_bev_polygons(a)[:, None],
-                                              _bev_polygons(b)[None, :]))
+    inter = shapely.area(shapely.intersection(*_bev_pairs(a, b)))
     union = (a[:, 3] * a[:, 4])[:, None] + (b[:, 3] * b[:, 4])[None, :] - inter
     return inter / np.maximum(union, 1e-12)
+
+
+def _bev_pairs(a, b):
+    """The footprints of ``a`` (N, 1) and ``b`` (1, M), broadcasting to every pair."""
+    return _bev_polygons(a)[:, None], _bev_polygons(b)[None, :]
 
 
 def iou_3d(boxes_a, boxes_b, generalized: bool = False) -> np.ndarray:
@@ -67,7 +71,7 @@ def iou_3d(boxes_a, boxes_b, generalized: bool = False) -> np.ndarray:
     b = np.asarray(boxes_b, dtype=np.float64).reshape(-1, 7)
     if len(a) == 0 or len(b) == 0:
         return np.zeros((len(a), len(b)))
-    pa, pb = _bev_polygons(a)[:, None], _bev_polygons(b)[None, :]
+    pa, pb = _bev_pairs(a, b)
     inter_area = shapely.area(shapely.intersection(pa, pb))
     a_bot, a_top = a[:, 2:3], a[:, 2:3] + a[:, 5:6]
     b_bot, b_top = b[None, :, 2], b[None, :, 2] + b[None, :, 5]
