@@ -24,7 +24,8 @@ max_iters = 1200
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters,
                  val_interval=400)
 optim_wrapper = dict(optimizer=dict(lr=5e-4))
-param_scheduler = [dict(_delete_=True, type='MultiStepLR', by_epoch=False, begin=0,
+# a list replaces the base's schedulers (no _delete_: mmengine would pass it on to the scheduler)
+param_scheduler = [dict(type='MultiStepLR', by_epoch=False, begin=0,
                         end=max_iters, milestones=[1000], gamma=0.1)]
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=20, log_metric_by_epoch=False),

@@ -128,3 +128,17 @@ def set_bn_momentum(model_cfg, momentum: float):
     for node in walk_config(model_cfg):
         if node.get('type') in ('BN', 'BN1d', 'BN2d', 'SyncBN'):
             node['momentum'] = momentum
+
+
+def build_schedule(cfg, model):
+    """The config's optimizer wrapper and parameter schedulers built as mmengine's Runner builds
+    them (a stray key, e.g. ``_delete_`` inside a list item, fails here instead of after a
+    benchmark's data loading)."""
+    from mmengine.optim import build_optim_wrapper
+    from mmengine.registry import PARAM_SCHEDULERS
+    optim_wrapper = build_optim_wrapper(model, cfg.optim_wrapper)
+    schedulers = cfg.get('param_scheduler') or []
+    if isinstance(schedulers, dict):
+        schedulers = [schedulers]
+    return optim_wrapper, [PARAM_SCHEDULERS.build(dict(s, optimizer=optim_wrapper))
+                           for s in schedulers]

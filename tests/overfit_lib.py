@@ -9,6 +9,20 @@ from mmengine.runner import Runner
 
 from cfg_fixture import overfit, shrink_lidar_grid
 
+# RZDG_OVERFIT_BREAK: train on labels with one convention broken (the evaluation keeps the true
+# ones); the overfit test of that model must then fail
+BREAKS = {'swap_lw': 'PointPillars: l and w of every LiDAR box swapped',
+          'smoke_depth': 'SMOKE: every camera box at 1.2 x its depth along its viewing ray'}
+
+
+def overfit_break() -> str:
+    """The RZDG_OVERFIT_BREAK asked for ('' for none)."""
+    import os
+    wanted = os.environ.get('RZDG_OVERFIT_BREAK', '')
+    if wanted and wanted not in BREAKS:
+        raise ValueError(f'RZDG_OVERFIT_BREAK={wanted!r}: known are {sorted(BREAKS)}')
+    return wanted
+
 
 def overfit_fixture(root: Path) -> Path:
     """A train scene (and a val scene) of 16 consecutive key frames of RZDG-Sim's compact
@@ -73,18 +87,38 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
 
 
 def matched_share(root: Path, pred_dir: Path, split: str = 'train', iou: float = 0.5,
-                  min_score: float = 0.1) -> dict:
+                  min_score: float = 0.1, criterion: str = 'iou3d') -> dict:
     """Per class, the share of the split's GT boxes that a detection scoring at least
-    ``min_score`` matches at 3D IoU >= ``iou`` (one-to-one, greedy by score;
-    rzdg/evaluation/detection_matching.py), from tools/test.py's prediction files."""
-    from rzdg.datasets.readers import RZDGRoot
+    ``min_score`` matches at 3D IoU >= ``iou`` (``criterion='centre'``: at a BEV centre
+    distance <= ``iou`` m), one-to-one, greedy by score (rzdg/evaluation/detection_matching.py),
+    from tools/test.py's prediction files."""
     from rzdg.evaluation.detection_errors import analyze_matching
     from rzdg.evaluation.detection_matching import Matcher
+    frames = _frames(root, pred_dir, split)
+    recall = analyze_matching(frames, Matcher(criterion, iou), thresholds=(min_score,))['recall']
+    return {cls: recall[cls]['all']['recall'][f'{min_score:g}'] for cls in CLASSES}
+
+
+def detections_per_gt(root: Path, pred_dir: Path, split: str = 'train',
+                      min_score: float = 0.1) -> dict:
+    """Per class, detections scoring at least ``min_score`` per GT box of the split: a detector
+    scattering boxes could match GT by chance, this bounds it."""
+    frames = _frames(root, pred_dir, split)
+    out = {}
+    for cls in CLASSES:
+        dets = sum(int(((f.det_classes == cls) & (f.det_scores >= min_score)).sum())
+                   for f in frames)
+        out[cls] = dets / max(1, sum(int((f.gt_classes == cls).sum()) for f in frames))
+    return out
+
+
+CLASSES = ('road_beacon', 'barrier')
+
+
+def _frames(root, pred_dir, split):
+    from rzdg.datasets.readers import RZDGRoot
     from tools.analyze_detections import load_frames
-    frames = load_frames(RZDGRoot(root), split, Path(pred_dir), progress=False)
-    recall = analyze_matching(frames, Matcher('iou3d', iou), thresholds=(min_score,))['recall']
-    return {cls: recall[cls]['all']['recall'][f'{min_score:g}']
-            for cls in ('road_beacon', 'barrier')}
+    return load_frames(RZDGRoot(root), split, Path(pred_dir), progress=False)
 
 
 def innermost(dataset_cfg):
@@ -148,3 +182,61 @@ def small_segmenter(scale=(640, 360)):
         cfg.model.data_preprocessor.size_divisor = 32
         return cfg
     return reduce
+
+
+def register_narrow_dla():
+    """``NarrowDLANet``: mmdet3d's DLA-34 with half its channels (8 ... 256), in mmdet3d's
+    registry: a quarter of the DLA-34's compute for the overfit test's CPU budget."""
+    from mmdet3d.models.backbones.dla import DLANet
+    from mmdet3d.registry import MODELS
+
+    block, levels, _ = DLANet.arch_settings[34]
+
+    class NarrowDLANet(DLANet):
+        arch_settings = {34: (block, levels, NARROW_DLA_CHANNELS)}
+
+    MODELS.register_module(name='NarrowDLANet', module=NarrowDLANet, force=True)
+
+
+NARROW_DLA_CHANNELS = (8, 16, 32, 64, 128, 256)
+
+
+def small_smoke(scale=(320, 180), batch_size: int = 2):
+    """SMOKE with the narrow DLA-34 (:func:`register_narrow_dla`, GN of 8 groups, the recipe's
+    neck without DCN) and 64-channel head branches, trained and tested at ``scale``, batch
+    ``batch_size``. Coder, priors, losses and label handling are the recipe's; boxes are
+    decoded back to the native camera, so labels stay native."""
+    def reduce(cfg):
+        register_narrow_dla()
+        gn = dict(type='GN', num_groups=8)
+        model = cfg.model
+        model.backbone.update(type='NarrowDLANet', norm_cfg=gn)
+        model.neck.update(in_channels=list(NARROW_DLA_CHANNELS), norm_cfg=gn)
+        width = NARROW_DLA_CHANNELS[model.neck.start_level]
+        model.bbox_head.update(in_channels=width, feat_channels=width, cls_branch=(64,),
+                               reg_branch=((64,),))
+        for name in ('train_dataloader', 'val_dataloader', 'test_dataloader'):
+            dataset = innermost(cfg[name].dataset)
+            dataset.pipeline = [dict(step, img_scale=scale) if step['type'] == 'AffineResize'
+                                else step for step in dataset.pipeline]
+        cfg.train_dataloader.batch_size = batch_size
+        return cfg
+    return reduce
+
+
+def write_scaled_depth(root: Path, factor: float, split: str = 'train') -> str:
+    """A copy of the split's infos with every camera box moved along its viewing ray to
+    ``factor`` x its depth (the 2D centre stays: the labels of a wrong focal length or depth
+    prior); returns its file name under ``root``."""
+    from rzdg.utils.io import atomic_dump_pickle
+    from rzdg.utils.safe_pickle import load_pickle
+    infos = load_pickle(Path(root) / f'rzdg_infos_{split}.pkl')
+    for info in infos['data_list']:
+        for inst in [*info['instances'], *(i for v in info['cam_instances'].values() for i in v)]:
+            box = list(inst['bbox_3d'])
+            box[:3] = [factor * v for v in box[:3]]
+            inst['bbox_3d'] = box
+            inst['depth'] = factor * inst['depth']
+    name = f'rzdg_infos_{split}_depth_x{factor:g}.pkl'
+    atomic_dump_pickle(Path(root) / name, infos)
+    return name

@@ -12,7 +12,7 @@ from mmengine.hooks import Hook
 from mmengine.registry import HOOKS
 from mmengine.runner import Runner
 
-from cfg_fixture import retarget, shrink_for_cpu
+from cfg_fixture import build_schedule, retarget, shrink_for_cpu
 
 DETECTORS = ['pointpillars', 'smoke', 'mvxnet']
 DOMAINS = ['real', 'sim', 'sim2real']
@@ -34,7 +34,9 @@ def test_config_builds_without_downloads(path):
     assert _no_url(cfg._cfg_dict.to_dict())
     with DefaultScope.overwrite_default_scope('mmdet3d'):
         model = MODELS.build(cfg.model)
+        optim_wrapper, schedulers = build_schedule(cfg, model)
     assert sum(p.numel() for p in model.parameters()) > 1e5
+    assert len(schedulers) == len(cfg.param_scheduler)
 
 
 def _train(config, root, work_dir, extra=()):

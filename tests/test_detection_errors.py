@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from rzdg.evaluation.detection_errors import (FrameBoxes, barrier_kind, cell_recall,
-                                              detection_error_report, tp_score_object_share,
-                                              yaw_errors_rad)
+                                              detection_error_report, radial_errors_m,
+                                              tp_score_object_share, yaw_errors_rad)
 from rzdg.evaluation.detection_matching import Matcher, iou3d, match_frame
 
 THRESHOLDS = (0.1, 0.2, 0.5, 0.7)
@@ -108,6 +108,14 @@ def test_tp_errors_ate_split_along_and_across_the_box_aoe_modulo_pi_ase(centre):
     high = centre['tp_errors']['barrier']['0.7']
     assert high['n'] == 3 and high['ate_m']['mean'] == pytest.approx(0.0, abs=1e-12)
     assert centre['tp_errors']['road_beacon']['0.1']['ate_m'] == {'mean': None, 'median': None}
+
+
+def test_radial_error_is_the_signed_offset_along_the_ray():
+    gt = np.array([[30.0, 40.0, 0, 1, 1, 1, 0], [10.0, 0.0, 0, 1, 1, 1, 0]])
+    det = np.array([[33.0, 44.0, 0, 1, 1, 1, 0],     # 5 m farther along the ray (3-4-5)
+                    [10.0, 2.0, 0, 1, 1, 1, 0]])     # 2 m aside: no depth error
+    assert radial_errors_m(det, gt) == pytest.approx([5.0, 0.0])
+    assert radial_errors_m(gt[:1] * [0.9, 0.9, 1, 1, 1, 1, 1], gt[:1]) == pytest.approx([-5.0])
 
 
 def test_yaw_error_period():

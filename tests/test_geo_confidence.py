@@ -18,6 +18,7 @@ from rzdg.geo.config import (GEO_TUNING_SEED, PAPER_CONFIG, confidence_params,
                              load_geoloc_config)
 from rzdg.geo.exact import SceneFrame
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
+from rzdg.geo.poses import HeadingParams
 from rzdg.geo.sweep import sweep_min_confidence
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 from rzdg.structures.frames import rot_z
@@ -181,7 +182,7 @@ def test_sweep_finds_a_threshold_between_phantoms_and_objects(drive):
     from rzdg.geo.pipeline import load_scene, localize_scene
     data = RZDGRoot(root)
     scenes = [load_scene(data, s, f, detections=detections,
-                         heading_q=DEFAULT['headings']['smooth_q'])
+                         headings=HeadingParams.from_dict(DEFAULT['headings']))
               for s, f in scene_key_frames(data, 'val', detections=detections).items()]
     candidates = {s.scene: localize_scene(s, _no_filter(), confirm=False) for s in scenes}
     sweep = sweep_min_confidence(candidates, {s.scene: s.gt for s in scenes},

@@ -20,7 +20,8 @@ from rzdg.geo.metrics import haversine_m
 from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.geo.paper import camera_latlon, paper_cam_to_latlon
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
-from rzdg.geo.poses import heading_noise_rad, smooth_poses
+from rzdg.geo.poses import (HeadingParams, correct_headings, course_heading_bias_deg,
+                             heading_noise_rad, smooth_poses)
 from rzdg.sim.synth import SynthConfig, synth_calibration, write_synthetic_dataset
 from rzdg.geo.zones import build_zones, cluster_single_linkage, to_geojson
 from rzdg.structures.frames import ENUFrame, Pose
@@ -41,14 +42,31 @@ def dataset(tmp_path_factory):
 
 
 def one_hit_tracker():
-    """The default tracker confirming on one hit and without its duplicate suppression: the
-    synthetic drives' barrier runs may overlap one another (BEV IoU up to 0.65, impossible for
-    real barriers), which the per-class NMS rightly treats as duplicates."""
+    """The default tracker confirming on one hit (its per-class NMS kept: the synthetic
+    drives' barrier runs never overlap, rzdg/sim/synth.py)."""
     cfg = json.loads(json.dumps(load_geoloc_config()['tracker']))
     for c in cfg['classes'].values():
         c['min_hits'] = 1
-        c['nms_iou'] = None
     return cfg
+
+
+def test_synthetic_barrier_runs_never_overlap():
+    """Real barriers cannot stand inside one another, nor do the synthetic drives' (the
+    tracker's per-class NMS would rightly merge them)."""
+    from rzdg.sim.synth import DIMS_HWL, _layout
+    from rzdg.tracking.association import bev_iou
+    h, w, l = DIMS_HWL['barrier']
+    worst = 0.0
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        cfg = SynthConfig(barrier_runs=6)
+        kappa, yaw0 = rng.uniform(-0.004, 0.004), rng.uniform(-np.pi, np.pi)
+        objects = [o for o in _layout(rng, cfg, 100.0, kappa, yaw0) if o[0] == 'barrier']
+        boxes = np.array([[x, y, 0.0, l, w, h, yaw] for _, x, y, yaw in objects])
+        iou = bev_iou(boxes, boxes)
+        np.fill_diagonal(iou, 0.0)
+        worst = max(worst, float(iou.max()))
+    assert worst == 0.0
 
 
 # ------------------------------------------------------------------ fusion definitions
@@ -161,6 +179,60 @@ def test_heading_smoothing_removes_noise_and_keeps_curves():
     exact = [Pose(-45.0, 179.9, 10.0, 0.0, 0.0, y) for y in true_yaw]
     assert rms_err(smooth_poses(exact, t, q)) < 0.01
     assert smooth_poses(noisy, t, q=0.0) == noisy
+
+
+def _biased_drive(bias_deg, heading_noise_deg=0.2, gnss_noise_m=0.02, speed_mps=10.0, seed=0):
+    """A 10 s drive turning through North at 10 Hz (positions integrated from the true heading,
+    the GNSS/INS reference moving along it), with INS headings off by ``bias_deg`` plus white
+    noise and GNSS white noise plus a drift of 0.1 m over the drive (a Gauss-Markov bias of
+    0.3 m and 100 s, the realistic rig's, moves ~0.13 m in 10 s; the course errs by its rate
+    over the speed, here 0.06 deg)."""
+    from rzdg.structures.frames import ENUFrame
+    t = np.arange(0.0, 10.0, 0.1)
+    fine = np.arange(0.0, 10.0 + 1e-9, 0.001)
+    heading = np.radians(350.0 + 4.0 * fine + 0.3 * fine ** 2)
+    east = np.r_[0.0, np.cumsum(np.sin(heading[:-1]) * speed_mps * 0.001)]
+    north = np.r_[0.0, np.cumsum(np.cos(heading[:-1]) * speed_mps * 0.001)]
+    rng = np.random.default_rng(seed)
+    keep = np.rint(t / 0.001).astype(int)
+    drift = 0.1 * (t / 10.0)[:, None] * np.array([1.0, -0.5])
+    enu = np.c_[east[keep], north[keep]] + drift + rng.normal(0, gnss_noise_m, (len(t), 2))
+    lat, lon, alt = ENUFrame(-45.0, 179.9, 10.0).to_wgs84(np.c_[enu, np.zeros(len(t))])
+    true_deg = np.degrees(heading[keep]) % 360.0
+    poses = [Pose(float(a), float(o), float(h), 0.0, 0.0,
+                  float((y + bias_deg + rng.normal() * heading_noise_deg) % 360.0))
+             for a, o, h, y in zip(lat, lon, alt, true_deg)]
+    return t, poses, true_deg
+
+
+def test_heading_bias_is_read_from_the_course_over_ground():
+    for bias in (1.0, -2.5, 0.0):
+        _, poses, _ = _biased_drive(bias)
+        assert course_heading_bias_deg(poses, baseline_m=5.0) == pytest.approx(bias, abs=0.15)
+    # the paper simulator's 2-degree white heading noise: 100 headings pin the bias to ~0.2 deg
+    _, poses, _ = _biased_drive(1.0, heading_noise_deg=2.0)
+    assert course_heading_bias_deg(poses, baseline_m=5.0) == pytest.approx(1.0, abs=0.5)
+    # a standing ego has no course: no estimate, no correction
+    standing = [Pose(-45.0, 179.9, 10.0, 0.0, 0.0, 30.0 + 0.1 * k) for k in range(50)]
+    assert course_heading_bias_deg(standing) is None
+    assert correct_headings(standing, np.arange(50) * 0.1,
+                            HeadingParams(course_bias=True)) == standing
+
+
+def test_corrected_headings_lose_bias_and_noise():
+    t, poses, true_deg = _biased_drive(1.0)
+
+    def mean_err(ps):
+        return np.degrees(np.mean(np.angle(np.exp(1j * np.radians(
+            np.array([p.yaw_deg for p in ps]) - true_deg)))))
+
+    q = load_geoloc_config()['headings']['smooth_q']
+    assert mean_err(correct_headings(poses, t, HeadingParams(smooth_q=q))) == \
+        pytest.approx(1.0, abs=0.2)        # smoothing alone keeps the bias
+    fixed = correct_headings(poses, t, HeadingParams.from_dict(load_geoloc_config()['headings']))
+    assert abs(mean_err(fixed)) < 0.15
+    with pytest.raises(ValueError, match='unknown keys'):
+        HeadingParams.from_dict(dict(smooth_q=0.1, course_bais=True))
 
 
 def test_world_frame_keeps_static_objects_where_sensor_frame_splits_them():

@@ -7,15 +7,12 @@ labels with l and w swapped (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=swap_lw pytest tests/test_overfit.py    # must fail on barriers
 """
-import os
-
 import pytest
 
-from overfit_lib import matched_share, run_overfit, small_pointpillars, write_swapped_length_width
+from overfit_lib import (matched_share, overfit_break, run_overfit, small_pointpillars,
+                         write_swapped_length_width)
 
-BREAK = os.environ.get('RZDG_OVERFIT_BREAK', '')
-if BREAK not in ('', 'swap_lw'):
-    raise ValueError(f'RZDG_OVERFIT_BREAK={BREAK!r}: only "swap_lw" is known')
+BREAK = overfit_break()
 
 # A 16/32/64 PointPillars at batch 1 on the fixture's 16 train frames, AdamW lr 3e-3 annealed
 # by a cosine to 0, BN momentum 0.1 in every BN (the pillar net's included), seed 0. Measured

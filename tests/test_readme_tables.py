@@ -32,7 +32,8 @@ def test_committed_readme_blocks_equal_their_json(capsys):
 def test_a_number_edited_by_hand_fails_the_check_and_the_diff_names_its_block(tmp_path, capsys):
     text = README.read_text()
     block = text.split('<!-- rzdg:begin learning-table-ii -->')[1].split('<!-- rzdg:end')[0]
-    row = next(line for line in block.split('\n') if line.startswith('| road_beacon AP3D |'))
+    row = next(line for line in block.split('\n')
+               if line.startswith('| PointPillars road_beacon AP3D |'))
     moderate = row.split('|')[3].strip()               # e.g. **84.9**, whatever the JSON says
     edited = row.replace(moderate, moderate.replace('.', '.0', 1) + '1', 1)
     assert block.count(row) == 1 and edited != row
@@ -75,6 +76,24 @@ def test_renderer_on_hand_made_json_gives_the_expected_rows(tmp_path):
                            '| 0.500 / 0.250 / 0.333 | 0.500 / 0.250 / 0.333 | .160 / .626 |')
     assert table_iv[4] == ('| per class, default: road_beacon / barrier | 0.500 / 0.250 / '
                            '0.875 · 0.500 / 0.250 / 0.333 | | | |')
+
+
+def test_geo_suite_table_marks_the_bar_and_sets_the_paper_beside():
+    def cond(bar, met, paper=None):
+        names = ('default', 'default_no_bias_removal', 'paper_lf', 'paper_wa',
+                 'paper_lf_smoothed', 'paper_lf_no_ego')          # no paper_wa_no_ego
+        summary = {p: dict(f1_mean=0.9 + 0.01 * k, f1_min=0.8 + 0.01 * k)
+                   for k, p in enumerate(names)}
+        return dict(summary=summary, paper_f1=paper,
+                    bar=dict(pipeline=bar, f1=0.95, met=met) if bar else None)
+    suite = {'conditions': {'paper_rig': cond('paper_lf', True),
+                            'paper_sim': cond(None, False, dict(lf=0.173, wa=0.769)),
+                            'realistic': cond('default', False)}}
+    rows = readme_tables.geo_suite_table(suite).split('\n')
+    assert rows[2] == ('| `paper_rig` | 0.900 (0.800) | 0.910 (0.810) | **0.920 (0.820)** | '
+                       '0.930 (0.830) | 0.940 (0.840) | 0.950 (0.850) / - | - |')
+    assert rows[3].endswith('| 0.950 (0.850) / - | .173 / .769 |')
+    assert rows[4].startswith('| `realistic` | 0.900 (0.800), below 0.95 | 0.910 (0.810) |')
 
 
 def test_render_fills_empty_blocks_from_the_json(tmp_path):

@@ -16,6 +16,7 @@ from mmengine.hooks import Hook
 from mmengine.registry import HOOKS, DefaultScope
 
 import rzdg.openmmlab  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
+from cfg_fixture import build_schedule
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS_ = ('deeplabv3plus', 'swin', 'segformer')
@@ -92,6 +93,8 @@ def test_config_builds_offline(name):
     assert cfg.train_dataloader.dataset.type == 'RZDGSegDataset'
     assert cfg.model.data_preprocessor.size == cfg.crop_size
     model = _build(cfg.model)
+    with DefaultScope.overwrite_default_scope('mmseg'):
+        build_schedule(cfg, model)
     assert model.decode_head.num_classes == 3
     if hasattr(model, 'auxiliary_head'):
         assert model.auxiliary_head.num_classes == 3

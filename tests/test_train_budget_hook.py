@@ -3,6 +3,8 @@ inside a running one-cycle phase (the recipe's four schedulers, validations in b
 resuming."""
 import copy
 
+from collections import Counter
+
 import pytest
 import torch
 from mmengine.config import Config
@@ -159,6 +161,20 @@ def test_shrink_maps_only_the_schedule_ahead():
     # 40..100 -> 40..70: 60 -> 50, 100 -> 70
     assert (running.begin, running.end, running.T_max) == (20, 50, 29)
     assert (ahead.begin, ahead.end, ahead.T_max) == (50, 70, 19)
+
+
+def test_shrink_moves_multistep_milestones():
+    """A MultiStepLR's milestones (counted from its begin) move with the schedule: the decay
+    at 1000 of 1200 iterations happens at 5/6 of a run shrunk to 600 too."""
+    class MultiStep:
+        def __init__(self):
+            self.begin, self.end, self.milestones = 0, 1200, Counter({1000: 1})
+
+    phase = MultiStep()
+    budget_mod.shrink_schedulers([phase], done=100, planned=1200, new_max=650)
+    # 100..1200 -> 100..650: 1000 -> 100 + 900 / 2 = 550
+    assert (phase.begin, phase.end) == (0, 650)
+    assert dict(phase.milestones) == {550: 1}
 
 
 def test_a_resumed_run_keeps_its_budget_and_refits(tmp_path, monkeypatch):

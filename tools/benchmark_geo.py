@@ -31,6 +31,15 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
    of the GT boxes with the modelled noise (mean over ``--noise-seeds`` seeds), for the default
    pipeline and its LF / WA fusions; ``--json`` writes both (and the noise-free GT boxes' F1).
 
+5. ``--suite``: the benchmark behind ``benchmarks/results/geo.json`` (:mod:`rzdg.benchmark.geo_suite`):
+   GT boxes on RZDG-Sim drives under the paper's regimes (its rig exact, its simulator's noise,
+   its real RTK rig) and the realistic rig (lever arm, GNSS/INS biases), our pipeline and the
+   paper's, per seed; ``--json`` writes it with commit, machine and seeds. ``--check JSON``
+   re-runs the small case recorded there and exits 1 when its numbers drifted.
+
+    python tools/benchmark_geo.py --suite --json benchmarks/results/geo.json [--workers 2]
+    python tools/benchmark_geo.py --check benchmarks/results/geo.json
+
     python tools/benchmark_geo.py [--source sim|synth] [--regime sim|real|both] [--scenes 8]
         [--seed 1000] [--data ROOT --split val] [--json out.json]
         [--speed-only] [--speed-json benchmarks/results/geo_speed.json]
@@ -69,6 +78,7 @@ from rzdg.geo.config import (DEFAULT_CONFIG, GEO_TUNING_SEED, PAPER_CONFIG,  # n
                              load_geoloc_config)
 from rzdg.datasets.scenes import scene_key_frames  # noqa: E402
 from rzdg.geo.pipeline import _scene_boxes, evaluate, load_scene, localize_scene  # noqa: E402
+from rzdg.geo.poses import HeadingParams  # noqa: E402
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
@@ -121,17 +131,19 @@ def sim_dataset(folder, regime: str, scenes: int, seed: int) -> Path:
     return root
 
 
-def load_all(root, split: str, noise, heading_q: float = 0.0, pred_dir=None) -> list:
-    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files."""
+def load_all(root, split: str, noise, headings=None, pred_dir=None) -> list:
+    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files;
+    ``headings``: a geo config's section (None: raw headings)."""
     data = RZDGRoot(root)
-    return [load_scene(data, s, f, pred_dir, noise=noise, heading_q=heading_q)
+    return [load_scene(data, s, f, pred_dir, noise=noise,
+                       headings=HeadingParams.from_dict(headings))
             for s, f in scene_key_frames(data, split, pred_dir).items()]
 
 
-def labels_of_prediction_frames(root, split: str, pred_dir, noise, heading_q: float) -> list:
+def labels_of_prediction_frames(root, split: str, pred_dir, noise, headings) -> list:
     """The GT boxes (labels, with ``noise``) of the key frames that have a prediction file."""
     data = RZDGRoot(root)
-    return [load_scene(data, s, f, None, noise=noise, heading_q=heading_q)
+    return [load_scene(data, s, f, None, noise=noise, headings=HeadingParams.from_dict(headings))
             for s, f in scene_key_frames(data, split, pred_dir).items()]
 
 
@@ -149,11 +161,11 @@ def validate_noise(root, split: str, pred_dir, spec, seeds=range(5),
         raise ValueError(f'--validate-noise needs a measured detector model (detector_errors, '
                          f'e.g. pointpillars), got {spec!r}')
     base = load_geoloc_config(DEFAULT_CONFIG)
-    heading_q = base['headings']['smooth_q']
-    real_scenes = load_all(root, split, None, heading_q, pred_dir)
-    gt_scenes = labels_of_prediction_frames(root, split, pred_dir, None, heading_q)
+    headings = base['headings']
+    real_scenes = load_all(root, split, None, headings, pred_dir)
+    gt_scenes = labels_of_prediction_frames(root, split, pred_dir, None, headings)
     simulated = {seed: labels_of_prediction_frames(root, split, pred_dir,
-                                                   replace(noise, seed=seed), heading_q)
+                                                   replace(noise, seed=seed), headings)
                  for seed in seeds}
     rows = {}
     for name, overrides in pipelines.items():
@@ -207,6 +219,52 @@ def noise_validation(args, argv: list) -> dict:
     return report
 
 
+def suite(args, argv: list) -> dict:
+    """``--suite``: :func:`rzdg.benchmark.geo_suite.run_suite`, printed and written with its
+    provenance."""
+    from datetime import datetime, timezone
+    from rzdg.benchmark import geo_suite
+    run = geo_suite.SuiteRun(seeds=tuple(args.suite_seeds or geo_suite.SUITE_SEEDS),
+                             workers=args.workers)
+    bad = sorted(set(run.seeds) & set(TUNING_SEEDS))
+    if bad:
+        raise SystemExit(f'error: --suite-seeds {bad} are tuning seeds {TUNING_SEEDS}')
+    result = geo_suite.run_suite(run)
+    report = dict(command='python tools/benchmark_geo.py ' + shlex.join(argv),
+                  commit=git_commit(REPO), machine=machine_description(),
+                  date=datetime.now(timezone.utc).strftime('%Y-%m-%dT%H:%M:%SZ'),
+                  threshold_m=1.0, boxes='gt', bar_f1=geo_suite.BAR_F1, **result)
+    for name, cond in result['conditions'].items():
+        print(f'\n== {name}: {cond["what"]}')
+        for pipeline, row in cond['summary'].items():
+            seeds = ' '.join(f"{r[pipeline]['f1']:.3f}" for r in cond['per_seed'].values())
+            print(f"{pipeline:18s} F1 mean {row['f1_mean']:.3f} min {row['f1_min']:.3f}  "
+                  f"({seeds})")
+        if cond['bar']:
+            print(f"bar: {cond['bar']['pipeline']} F1 >= {cond['bar']['f1']} on every seed: "
+                  f"{'met' if cond['bar']['met'] else 'NOT met'}")
+    if args.json:
+        atomic_dump_json(args.json, report)
+    return report
+
+
+def drift_check(path) -> int:
+    """``--check``: 0 when the recorded check case reproduces, else 1 (differences printed)."""
+    from rzdg.benchmark.geo_suite import drifted, rerun_check
+    stored = json.loads(Path(path).read_text())
+    if 'check' not in stored:
+        raise SystemExit(f'error: {path}: no "check" case (write it with --suite --json)')
+    drift = drifted(stored['check']['rows'], rerun_check(stored['check']))
+    for line in drift:
+        print(f'drift: {line}', file=sys.stderr)
+    print(f'{path}: check case {"drifted" if drift else "reproduced"} '
+          f'({stored["check"]["condition"]}, seed {stored["check"]["seed"]}, commit '
+          f'{stored.get("commit")})')
+    if drift:
+        raise SystemExit(1)
+    return 0
+
+
 def data_seed(root) -> int | None:
     """The seed RZDG-Sim generated ``root`` with (its ``sim_config.json``), if recorded."""
     path = Path(root) / 'sim_config.json'
@@ -218,7 +276,7 @@ def confidence_sweep(args, argv: list) -> dict:
     command line, recorded with the numbers)."""
     from rzdg.geo.sweep import plot_sweep, sweep_min_confidence
     cfg = load_geoloc_config(args.config)
-    scenes = load_all(args.data, args.split, None, cfg['headings']['smooth_q'], args.pred)
+    scenes = load_all(args.data, args.split, None, cfg['headings'], args.pred)
     candidates = {s.scene: localize_scene(s, cfg, confirm=False) for s in scenes}
     thresholds = np.round(np.arange(0.0, 1.0 + 1e-9, args.sweep_step), 6)
     sweep = sweep_min_confidence(candidates, {s.scene: s.gt for s in scenes}, thresholds)
@@ -305,7 +363,7 @@ def speed_report(tmp, seed: int, pipelines=tuple(PIPELINES), scenes: int = 4,
     for label, overrides in DENSITIES.items():
         root = synth_dataset(tmp, 'sim', scenes, seed + 1, **overrides)
         default = load_geoloc_config(DEFAULT_CONFIG)
-        data = load_all(root, 'all', CONDITIONS['det+pose'], default['headings']['smooth_q'])
+        data = load_all(root, 'all', CONDITIONS['det+pose'], default['headings'])
         fusion, transform = default['fusion']['method'], default['transform']['method']
         for name in pipelines:
             config = load_geoloc_config(PIPELINES[name], fusion=fusion, transform=transform)
@@ -364,9 +422,20 @@ def main(argv=None):
                              'GT boxes with this measured detector model (e.g. pointpillars)')
     parser.add_argument('--noise-seeds', type=int, default=5,
                         help='seeds of the modelled noise in --validate-noise (F1 averaged)')
+    parser.add_argument('--suite', action='store_true',
+                        help='the geo.json benchmark (section 5; --json to write it)')
+    parser.add_argument('--suite-seeds', type=int, nargs='+', help='seeds of --suite '
+                        '(default rzdg.benchmark.geo_suite.SUITE_SEEDS)')
+    parser.add_argument('--workers', type=int, default=1, help='simulator processes (--suite)')
+    parser.add_argument('--check', metavar='JSON',
+                        help="re-run a geo.json's check case; exit 1 when its numbers drifted")
     parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
                                              '(e.g. benchmarks/results/geo_speed.json)')
     args = parser.parse_args(argv)
+    if args.check:
+        return drift_check(args.check)
+    if args.suite:
+        return suite(args, sys.argv[1:] if argv is None else list(argv))
     if args.sweep_confidence:
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')
@@ -400,8 +469,7 @@ def main(argv=None):
         for dname, root in datasets.items():
             configs = {name: load_geoloc_config(path) for name, path in PIPELINES.items()}
             for cond in args.conditions:
-                loaded = {name: load_all(root, split, CONDITIONS[cond],
-                                         cfg['headings']['smooth_q'])
+                loaded = {name: load_all(root, split, CONDITIONS[cond], cfg['headings'])
                           for name, cfg in configs.items()}
                 scenes = loaded['default']
                 n_gt = sum(len(s.gt or []) for s in scenes)

@@ -33,6 +33,7 @@ BLOCKS = {
     'learning-table-ii': ('learning.json', lambda d: readme_tables.table_ii(d['models'])),
     'learning-table-iv': ('learning.json', lambda d: readme_tables.table_iv(d['models'])),
     'demo-table': ('demo.json', _demo_table),
+    'geo-suite-table': ('geo.json', readme_tables.geo_suite_table),
 }
 MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
 

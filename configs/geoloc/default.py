@@ -31,8 +31,9 @@ fusion = dict(method='robust', sigma0_m=0.1, sigma_per_m=0.035, robust_c=4.0, mi
 # camera-rect -> WGS84 through the full calibration and pose; tracking in the scene's ENU frame,
 # where static objects stay put
 transform = dict(method='exact', tracking_frame='world')
-# GNSS/INS headings smoothed with this yaw-acceleration noise (rad^2/s^3, rzdg/geo/poses.py)
-headings = dict(smooth_q=0.003)
+# GNSS/INS headings (rzdg/geo/poses.py): a constant bias removed, read from the course over ground
+# along chords of 5 m, then smoothed with this yaw-acceleration noise (rad^2/s^3)
+headings = dict(course_bias=True, course_baseline_m=5.0, smooth_q=0.003)
 # Track confidence (rzdg/geo/confidence.py): mean detection score x visibility (frames detected /
 # frames the fused position was in the detector's view) x consistency (1 / reduced chi-square of
 # the per-frame positions in the fusion's noise model, widened by the class's size), each to its

@@ -29,6 +29,6 @@ merge = None
 fusion = dict(method='lf')
 # lat1/lon1 at the camera: the pose plus the calibration's lever arm rotated by the heading
 transform = dict(method='paper', tracking_frame='sensor')
-headings = dict(smooth_q=0.0)
+headings = dict(smooth_q=0.0, course_bias=False)
 # the paper publishes every confirmed track: confidences are reported, nothing is dropped
 confidence = dict(min_confidence=None)

@@ -80,3 +80,36 @@ def table_iv(models: dict) -> str:
                        len(detectors) > 1)
         out.append([label, ' · '.join(_prf(per_class[c]) for c in report.CLASSES), '', '', ''])
     return markdown_table(TABLE_IV_HEADER, out)
+
+
+GEO_SUITE_HEADER = ('condition (GT boxes, F1 @ 1 m: mean over seeds (min))', 'ours (default)',
+                    'ours, heading bias kept', 'paper pipeline LF', 'paper pipeline WA',
+                    'paper LF, headings smoothed', 'paper LF / WA, no ego-motion comp.',
+                    'paper (Table V) LF / WA')
+GEO_SUITE_PIPELINES = ('default', 'default_no_bias_removal', 'paper_lf', 'paper_wa',
+                       'paper_lf_smoothed', ('paper_lf_no_ego', 'paper_wa_no_ego'))
+
+
+def geo_suite_table(suite: dict) -> str:
+    """geo.json's conditions: per pipeline the mean F1 over the seeds (its minimum), the bar
+    pipeline's cell in bold when it meets the bar on every seed, and the paper's GT-box F1."""
+    out = []
+    for name, cond in suite['conditions'].items():
+        bar = cond.get('bar') or {}
+        cells = []
+        for column in GEO_SUITE_PIPELINES:
+            texts = []
+            for pipeline in (column if isinstance(column, tuple) else (column,)):
+                row = cond['summary'].get(pipeline)
+                if row is None:
+                    texts.append('-')
+                    continue
+                text = f"{row['f1_mean']:.3f} ({row['f1_min']:.3f})"
+                if bar.get('pipeline') == pipeline:
+                    text = f'**{text}**' if bar['met'] else f'{text}, below {bar["f1"]}'
+                texts.append(text)
+            cells.append(' / '.join(texts))
+        paper = cond.get('paper_f1')
+        out.append([f'`{name}`', *cells, '-' if not paper else
+                    f"{_paper_f1(paper['lf'])} / {_paper_f1(paper['wa'])}"])
+    return markdown_table(GEO_SUITE_HEADER, out)

@@ -13,6 +13,7 @@ the message hub, which checkpoints carry, so a resumed run keeps its budget and 
 from __future__ import annotations
 
 import time
+from collections import Counter
 
 from mmengine.hooks import Hook
 from mmengine.registry import HOOKS
@@ -46,7 +47,8 @@ def shrink_schedulers(schedulers, done: int, planned: int, new_max: int) -> None
     from whatever value they hold, so a phase that is running when it is refitted still ends
     annealed; mmengine fixes ``total_iters`` at construction, so a moved ``end`` alone leaves
     the decay running toward the old one); a linear phase's ``total_iters`` with its start
-    re-based (:func:`_refit_linear`)."""
+    re-based (:func:`_refit_linear`); a multi-step phase's milestones move with the boundaries
+    (unmoved, a milestone past the new end would never decay the rate)."""
     ratio = (new_max - done) / (planned - done)
 
     def moved(boundary: int) -> int:
@@ -57,8 +59,13 @@ def shrink_schedulers(schedulers, done: int, planned: int, new_max: int) -> None
     for scheduler in schedulers:
         if scheduler.end <= done or scheduler.end > planned:   # finished, or open-ended
             continue
+        old_begin = scheduler.begin
         scheduler.begin = moved(scheduler.begin)
         scheduler.end = moved(scheduler.end)
+        if hasattr(scheduler, 'milestones'):     # MultiStepLR: steps counted from ``begin``
+            scheduler.milestones = Counter(
+                {moved(old_begin + m) - scheduler.begin: n
+                 for m, n in scheduler.milestones.items()})
         steps = max(1, scheduler.end - 1 - scheduler.begin)
         if hasattr(scheduler, 'T_max'):
             scheduler.T_max = steps

@@ -98,6 +98,15 @@ def centre_errors_m(det_boxes, gt_boxes):
     return np.hypot(dx, dy), dx * cos + dy * sin, -dx * sin + dy * cos
 
 
+def radial_errors_m(det_boxes, gt_boxes) -> np.ndarray:
+    """Matched pairs -> the detection's signed offset along the sensor's ray to the GT centre
+    (m, BEV; positive: farther), a monocular detector's depth error."""
+    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)
+    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)
+    norm = np.maximum(np.hypot(gt[:, 0], gt[:, 1]), 1e-9)
+    return ((det[:, 0] - gt[:, 0]) * gt[:, 0] + (det[:, 1] - gt[:, 1]) * gt[:, 1]) / norm
+
+
 def yaw_errors_rad(det_yaw_rad, gt_yaw_rad, period_rad) -> np.ndarray:
     """Absolute yaw difference modulo ``period_rad``, in [0, period / 2]."""
     diff = np.asarray(det_yaw_rad, dtype=np.float64) - np.asarray(gt_yaw_rad, dtype=np.float64)
@@ -157,12 +166,15 @@ def _std(values):
 def _tp_error_stats(errors: dict, mask) -> dict:
     """Mean / median / std of the TP errors of the pairs in ``mask``."""
     ate, lon, lat = errors['ate_m'][mask], errors['longitudinal_m'][mask], errors['lateral_m'][mask]
+    radial = errors['radial_m'][mask]
     aoe, ase = errors['aoe_rad'][mask], errors['ase'][mask]
     return {'n': int(mask.sum()),
             'ate_m': {'mean': _mean(ate), 'median': _median(ate)},
             'longitudinal_m': {'mean_abs': _mean(np.abs(lon)), 'mean': _mean(lon),
                                'std': _std(lon)},
             'lateral_m': {'mean_abs': _mean(np.abs(lat)), 'mean': _mean(lat), 'std': _std(lat)},
+            'radial_m': {'mean_abs': _mean(np.abs(radial)), 'mean': _mean(radial),
+                         'std': _std(radial)},
             'aoe_rad': {'mean': _mean(aoe), 'median': _median(aoe)},
             'ase': {'mean': _mean(ase), 'median': _median(ase)}}
 
@@ -268,6 +280,7 @@ def _collect(frames, matcher: Matcher):
         gt_group[tp] = groups[match.det_gt[tp]]
         det['gt_groups'].append(gt_group)
         for name, values in (('ate_m', ate), ('longitudinal_m', lon), ('lateral_m', lat),
+                             ('radial_m', radial_errors_m(d_boxes, g_boxes)),
                              ('aoe_rad', yaw_errors_rad(d_boxes[:, 6], g_boxes[:, 6], period)),
                              ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes)),
                              ('gt_range_m', np.hypot(g_boxes[:, 0], g_boxes[:, 1]))):

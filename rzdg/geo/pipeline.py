@@ -25,7 +25,7 @@ from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_trackl
                              observation_enu, observation_sigma_m)
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
-from rzdg.geo.poses import smooth_poses
+from rzdg.geo.poses import HeadingParams, correct_headings
 from rzdg.sim.detector_model import load_detector_model, simulate_scene_detections
 from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.tracking.config import load_tracker_config
@@ -71,29 +71,32 @@ class GeoPrediction:
 
 
 def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None = None,
-                heading_q: float = 0.0) -> dict:
+                headings: HeadingParams = HeadingParams()) -> dict:
     """``{frame id: Pose}`` of the key frames, with simulated GNSS/INS noise if asked, headings
-    smoothed (``heading_q > 0``, :mod:`rzdg.geo.poses`) over every frame of the sequence."""
+    corrected (:mod:`rzdg.geo.poses`: bias against the course over ground, smoothing) over
+    every frame of the sequence."""
     seq = root.scenes()[scene]
-    ids = list(seq.frame_ids) if heading_q > 0 else list(frame_ids)
+    ids = list(seq.frame_ids) if headings.uses_sequence else list(frame_ids)
     poses = [root.pose(f) for f in ids]
     if noise is not None and noise.affects_poses:
         poses = [noisy_pose(p, noise, f) for p, f in zip(poses, ids)]
-    if heading_q > 0:
-        poses = smooth_poses(poses, seq.timestamps_s, heading_q)
+    if headings.uses_sequence:
+        poses = correct_headings(poses, seq.timestamps_s, headings)
     return dict(zip(ids, poses))
 
 
 def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
                noise: NoiseConfig | None = None, all_gt: bool = False,
-               heading_q: float = 0.0, detections: dict | None = None) -> SceneData:
+               headings: HeadingParams = HeadingParams(),
+               detections: dict | None = None) -> SceneData:
     """A scene as :func:`rzdg.datasets.scenes.read_scene` reads it, with the simulated noise
     (:mod:`rzdg.sim.noise`; a measured detector model, :mod:`rzdg.sim.detector_model`, on the
-    whole scene at its recorded poses) and the heading smoothing applied."""
+    whole scene at its recorded poses) and the heading correction (the geo config's
+    ``headings``, :class:`~rzdg.geo.poses.HeadingParams`) applied."""
     data = read_scene(root, scene, frame_ids, pred_dir, detections, all_gt)
     if noise is not None and noise.detector_errors:
         simulate_scene_detections(data, load_detector_model(noise.detector_errors), noise.seed)
-    poses = scene_poses(root, scene, frame_ids, noise, heading_q)
+    poses = scene_poses(root, scene, frame_ids, noise, headings)
     for frame in data.frames:
         frame.pose = poses[frame.frame_id]
         if noise is not None and noise.affects_boxes_apriori:
@@ -279,7 +282,7 @@ def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None
     cfg = load_geoloc_config(
         config, fusion=fusion, transform=transform, frame=frame, heading_q=heading_q,
         tracker=None if tracker_cfg is None else load_tracker_config(tracker_cfg))
-    heading_q = cfg['headings']['smooth_q']
+    headings = HeadingParams.from_dict(cfg['headings'])
     data = RZDGRoot(root)
     scenes = scene_key_frames(data, split, pred_dir, detections)
     if not scenes:
@@ -290,7 +293,7 @@ def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None
     for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
                                  disable=not progress):
         data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
-                                heading_q, detections)
+                                headings, detections)
         for note in data_scene.notes:
             logger.info(note)
         num_frames += len(frame_ids)
@@ -313,7 +316,7 @@ def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None
                       frame=cfg['transform']['tracking_frame'], matcher=matcher,
                       class_agnostic=class_agnostic, all_gt=all_gt,
                       noise=None if noise_cfg is None else noise_cfg.as_dict(),
-                      heading_q=heading_q, config=cfg),
+                      heading_q=headings.smooth_q, config=cfg),
         objects=[p.properties() for p in all_preds])
     return GeoRun(results, all_preds, ground_truth, trajectories)
 

@@ -87,6 +87,12 @@ def _point_on_path(s, lateral, kappa, yaw0):
     return np.array([x - lateral * np.sin(yaw), y + lateral * np.cos(yaw)]), yaw
 
 
+# barriers of a run stand end to end every BARRIER_PITCH_M (m, centre to centre); runs on one
+# side keep at least BARRIER_GAP_M between them
+BARRIER_PITCH_M = 1.8
+BARRIER_GAP_M = 1.0
+
+
 def _layout(rng, cfg: SynthConfig, length_m: float, kappa, yaw0):
     """Objects (class, east, north, ENU yaw) along the drive, and unseen ones behind it."""
     objects = []
@@ -99,12 +105,22 @@ def _layout(rng, cfg: SynthConfig, length_m: float, kappa, yaw0):
         xy, yaw = _point_on_path(s, lat_off, kappa, yaw0)
         objects.append(('road_beacon', xy[0], xy[1], yaw))
         s += cfg.beacon_spacing_m * rng.uniform(0.8, 1.2)
-    for _ in range(cfg.barrier_runs):  # runs of barriers end to end
+    runs = []                          # (side, first s, last s) of the runs placed
+    for _ in range(cfg.barrier_runs):  # runs of barriers end to end, never overlapping
         s0 = rng.uniform(10.0, max(length_m + 20, 12.0))
         side = rng.choice([-1.0, 1.0])
         lat_off = side * (cfg.lateral_m[1] + 1.5)
-        for k in range(int(rng.integers(2, 5))):
-            xy, yaw = _point_on_path(s0 + k * 1.8, lat_off, kappa, yaw0)
+        count = int(rng.integers(2, 5))
+        # a run that would overlap one on its side starts one gap past it instead (no extra
+        # draws: the rest of the layout stays as seeded)
+        spacing = BARRIER_PITCH_M + BARRIER_GAP_M       # centre to centre between runs
+        for other_side, first, last in sorted(runs, key=lambda r: r[1]):
+            if other_side == side and s0 - spacing < last and \
+                    s0 + (count - 1) * BARRIER_PITCH_M + spacing > first:
+                s0 = last + spacing
+        runs.append((side, s0, s0 + (count - 1) * BARRIER_PITCH_M))
+        for k in range(count):
+            xy, yaw = _point_on_path(s0 + k * BARRIER_PITCH_M, lat_off, kappa, yaw0)
             objects.append(('barrier', xy[0], xy[1], yaw))
     for k in range(2):  # surveyed but behind the start: never seen
         xy, yaw = _point_on_path(-150.0 - 10 * k, 4.0, kappa, yaw0)

@@ -1,0 +1,58 @@
+"""One SMOKE overfit run outside the suite, to tune tests/test_overfit_smoke.py: the reduced
+SMOKE (overfit_lib.small_smoke) on the overfit fixture, its matched share and APs as JSON.
+
+    python tests/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
+        --batch 2 --json OUT.json
+
+``--fixture`` is an overfit fixture (overfit_lib.overfit_fixture; written there if missing).
+"""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path[:0] = [str(REPO), str(REPO / 'tests')]
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--fixture', type=Path, required=True)
+    p.add_argument('--work-dir', type=Path, default=REPO / 'work_dirs' / 'overfit_smoke')
+    p.add_argument('--iters', type=int, default=500)
+    p.add_argument('--lr', type=float, default=1e-3)
+    p.add_argument('--scale', type=int, nargs=2, default=(320, 180), metavar=('W', 'H'))
+    p.add_argument('--batch', type=int, default=2)
+    p.add_argument('--json', type=Path, required=True)
+    args = p.parse_args(argv)
+    import torch
+    torch.set_num_threads(1)                  # as one pytest-xdist worker
+    import rzdg.openmmlab  # noqa: F401
+    from overfit_lib import (detections_per_gt, matched_share, overfit_fixture, run_overfit,
+                             small_smoke)
+    from rzdg.utils.io import atomic_dump_json
+    from rzdg.utils.provenance import git_commit, machine_description
+    if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
+        overfit_fixture(args.fixture)
+    name = f'smoke_{args.scale[0]}x{args.scale[1]}_b{args.batch}_lr{args.lr:g}_{args.iters}'
+    work = args.work_dir / name
+    metrics = run_overfit('configs/smoke_rzdg_sim_cpu.py', args.fixture, work,
+                          iterations=args.iters, lr=args.lr, cosine=True,
+                          reduce=small_smoke(tuple(args.scale), args.batch))
+    pred = work / 'test' / 'predictions'
+    report = dict(command='python tests/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None
+                                                                     else argv),
+                  commit=git_commit(REPO), machine=machine_description(), fixture_seed=0,
+                  iters=args.iters, lr=args.lr, scale=list(args.scale), batch=args.batch,
+                  train_s=metrics['train_s'],
+                  matched_within_0_5m=matched_share(args.fixture, pred, iou=0.5, min_score=0.3,
+                                                    criterion='centre'),
+                  detections_per_gt=detections_per_gt(args.fixture, pred, min_score=0.3),
+                  ap40_moderate={k: v for k, v in metrics.items() if 'AP40_moderate' in k})
+    atomic_dump_json(args.json, report)
+    print(json.dumps(report, indent=1))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())
