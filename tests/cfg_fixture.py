@@ -140,5 +140,12 @@ def build_schedule(cfg, model):
     schedulers = cfg.get('param_scheduler') or []
     if isinstance(schedulers, dict):
         schedulers = [schedulers]
-    return optim_wrapper, [PARAM_SCHEDULERS.build(dict(s, optimizer=optim_wrapper))
-                           for s in schedulers]
+    built = []
+    for spec in schedulers:
+        spec = dict(spec)
+        if spec.pop('convert_to_iter_based', False):     # as the Runner does, epochs of 100
+            cls = PARAM_SCHEDULERS.get(spec.pop('type'))
+            built.append(cls.build_iter_from_epoch(optim_wrapper, **spec, epoch_length=100))
+        else:
+            built.append(PARAM_SCHEDULERS.build(dict(spec, optimizer=optim_wrapper)))
+    return optim_wrapper, built

@@ -158,7 +158,9 @@ def test_repeating_phantoms_become_persistent_false_objects(dataset, tmp_path):
     gt = run_geoloc(root, split='val', progress=False)
     # single-frame phantoms rarely chain into a track (neighbours inside the tracker's gate)
     assert stay['fp'] >= 20 and stay['fp'] >= 3 * once['fp']
-    assert stay['tp'] == gt['tp']
+    # real objects stay found, but not all: a phantom fixed inside the tracker's gate of a real
+    # object joins its track and pulls its fused position (2 of the 50 here, seed 11)
+    assert stay['tp'] >= 0.95 * gt['tp']
     # a phantom is one point of the world: its repeats lie where it was born (FP jitter 0)
     data = RZDGRoot(root)
     scene, frames = next(iter(scene_key_frames(data, 'val').items()))
