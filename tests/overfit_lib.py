@@ -184,35 +184,37 @@ def small_segmenter(scale=(640, 360)):
     return reduce
 
 
-def register_narrow_dla():
-    """``NarrowDLANet``: mmdet3d's DLA-34 with half its channels (8 ... 256), in mmdet3d's
-    registry: a quarter of the DLA-34's compute for the overfit test's CPU budget."""
+def register_narrow_dla(channels) -> str:
+    """mmdet3d's DLA-34 with other ``channels`` (6 levels; half width: 8 ... 256), registered in
+    mmdet3d's registry under the returned name: a fraction of the DLA-34's compute for the
+    overfit test's CPU budget."""
     from mmdet3d.models.backbones.dla import DLANet
     from mmdet3d.registry import MODELS
-
     block, levels, _ = DLANet.arch_settings[34]
+    name = 'NarrowDLANet' + '_'.join(str(c) for c in channels)
 
     class NarrowDLANet(DLANet):
-        arch_settings = {34: (block, levels, NARROW_DLA_CHANNELS)}
+        arch_settings = {34: (block, levels, tuple(channels))}
 
-    MODELS.register_module(name='NarrowDLANet', module=NarrowDLANet, force=True)
-
-
-NARROW_DLA_CHANNELS = (8, 16, 32, 64, 128, 256)
+    MODELS.register_module(name=name, module=NarrowDLANet, force=True)
+    return name
 
 
-def small_smoke(scale=(320, 180), batch_size: int = 2):
-    """SMOKE with the narrow DLA-34 (:func:`register_narrow_dla`, GN of 8 groups, the recipe's
-    neck without DCN) and 64-channel head branches, trained and tested at ``scale``, batch
-    ``batch_size``. Coder, priors, losses and label handling are the recipe's; boxes are
+HALF_DLA_CHANNELS = (8, 16, 32, 64, 128, 256)
+
+
+def small_smoke(scale=(320, 180), batch_size: int = 2, channels=HALF_DLA_CHANNELS,
+                gn_groups: int = 8):
+    """SMOKE with a narrow DLA-34 (:func:`register_narrow_dla`, GN of ``gn_groups`` groups, the
+    recipe's neck without DCN) and 64-channel head branches, trained and tested at ``scale``,
+    batch ``batch_size``. Coder, priors, losses and label handling are the recipe's; boxes are
     decoded back to the native camera, so labels stay native."""
     def reduce(cfg):
-        register_narrow_dla()
-        gn = dict(type='GN', num_groups=8)
+        gn = dict(type='GN', num_groups=gn_groups)
         model = cfg.model
-        model.backbone.update(type='NarrowDLANet', norm_cfg=gn)
-        model.neck.update(in_channels=list(NARROW_DLA_CHANNELS), norm_cfg=gn)
-        width = NARROW_DLA_CHANNELS[model.neck.start_level]
+        model.backbone.update(type=register_narrow_dla(channels), norm_cfg=gn)
+        model.neck.update(in_channels=list(channels), norm_cfg=gn)
+        width = channels[model.neck.start_level]
         model.bbox_head.update(in_channels=width, feat_channels=width, cls_branch=(64,),
                                reg_branch=((64,),))
         for name in ('train_dataloader', 'val_dataloader', 'test_dataloader'):

@@ -23,6 +23,9 @@ def main(argv=None) -> int:
     p.add_argument('--lr', type=float, default=1e-3)
     p.add_argument('--scale', type=int, nargs=2, default=(320, 180), metavar=('W', 'H'))
     p.add_argument('--batch', type=int, default=2)
+    p.add_argument('--channels', type=int, nargs=6, default=(8, 16, 32, 64, 128, 256),
+                   help='the DLA-34 levels\' widths (default half width)')
+    p.add_argument('--gn-groups', type=int, default=8)
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
     import torch
@@ -34,16 +37,19 @@ def main(argv=None) -> int:
     from rzdg.utils.provenance import git_commit, machine_description
     if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
         overfit_fixture(args.fixture)
-    name = f'smoke_{args.scale[0]}x{args.scale[1]}_b{args.batch}_lr{args.lr:g}_{args.iters}'
+    name = (f'smoke_{args.scale[0]}x{args.scale[1]}_b{args.batch}_lr{args.lr:g}_{args.iters}'
+            f'_w{args.channels[0]}')
     work = args.work_dir / name
     metrics = run_overfit('configs/smoke_rzdg_sim_cpu.py', args.fixture, work,
                           iterations=args.iters, lr=args.lr, cosine=True,
-                          reduce=small_smoke(tuple(args.scale), args.batch))
+                          reduce=small_smoke(tuple(args.scale), args.batch,
+                                             tuple(args.channels), args.gn_groups))
     pred = work / 'test' / 'predictions'
     report = dict(command='python tests/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None
                                                                      else argv),
                   commit=git_commit(REPO), machine=machine_description(), fixture_seed=0,
                   iters=args.iters, lr=args.lr, scale=list(args.scale), batch=args.batch,
+                  channels=list(args.channels), gn_groups=args.gn_groups,
                   train_s=metrics['train_s'],
                   matched_within_0_5m=matched_share(args.fixture, pred, iou=0.5, min_score=0.3,
                                                     criterion='centre'),
