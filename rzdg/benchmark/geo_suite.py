@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 import tempfile
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 from rzdg.benchmark.learning import TUNING_SEEDS
@@ -95,7 +95,6 @@ class SuiteRun:
     pipelines: tuple = tuple(PIPELINES)
     workers: int = 1
     progress: bool = True
-    notes: list = field(default_factory=list)
 
 
 def make_drives(root: Path, condition: str, seed: int, scenes: int, frames: int,
@@ -159,10 +158,7 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
                            met=summary[cond.bar_pipeline]['f1_min'] >= BAR_F1)
             out[condition] = dict(what=cond.what, sim=cond.sim, paper_f1=cond.paper_f1,
                                   summary=summary, bar=bar, per_seed=per_seed[condition])
-        check = CHECK
-        root = make_drives(Path(tmp) / 'check', check['condition'], check['seed'],
-                           check['scenes'], check['frames'])
-        check_rows = score_drives(root, run.pipelines)
+    check_rows = check_case_rows(CHECK, run.pipelines)
     return dict(seeds=list(run.seeds), drives=dict(scenes=run.scenes, frames=run.frames),
                 sensors=SENSORS, pipelines={n: dict(config=PIPELINES[n][0].name,
                                                     changes=PIPELINES[n][1],
@@ -171,12 +167,17 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
                 conditions=out, check=dict(CHECK, rows=check_rows))
 
 
+def check_case_rows(case: dict, pipelines) -> dict:
+    """The pipelines' rows on a check case (``condition``, ``seed``, ``scenes``, ``frames``)."""
+    with tempfile.TemporaryDirectory(prefix='rzdg_geo_check_') as tmp:
+        root = make_drives(Path(tmp) / 'check', case['condition'], case['seed'],
+                           case['scenes'], case['frames'])
+        return score_drives(root, tuple(pipelines))
+
+
 def rerun_check(recorded: dict) -> dict:
     """The rows of a recorded check case (``geo.json``'s ``check``), computed afresh."""
-    with tempfile.TemporaryDirectory(prefix='rzdg_geo_check_') as tmp:
-        root = make_drives(Path(tmp) / 'check', recorded['condition'], recorded['seed'],
-                           recorded['scenes'], recorded['frames'])
-        return score_drives(root, tuple(recorded['rows']))
+    return check_case_rows(recorded, recorded['rows'])
 
 
 def drifted(recorded_rows: dict, fresh_rows: dict, tolerance: float = 1e-3) -> list[str]:
