@@ -7,12 +7,20 @@ at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=smoke_depth pytest tests/test_overfit_smoke.py    # must fail
 """
+import os
+
 import pytest
 
 from overfit_lib import (CLASSES, detections_per_gt, matched_share, overfit_break, run_overfit,
                          small_smoke, write_scaled_depth)
 
 BREAK = overfit_break()
+# Out of `make test` for now (#19): it passes (fresh clone at ef0c5aa, 434 s on one worker) but
+# puts the idle suite at 11 min 16 s, over the 10-min limit; run it by hand until it is cheaper
+pytestmark = pytest.mark.skipif(
+    os.environ.get('RZDG_SMOKE_OVERFIT') != '1',
+    reason='#19: passes in 434 s but puts make test over 10 min; run by hand with '
+           'RZDG_SMOKE_OVERFIT=1 pytest tests/test_overfit_smoke.py')
 
 # DLA-34 levels 4 ... 128 wide (GN of 4 groups), batch 2, Adam lr 5e-3 annealed to 0 by a
 # cosine, seed 0, one thread. Measured with tests/overfit_trial.py
