@@ -12,11 +12,17 @@ MAX_JOBS ?= 2
 
 .PHONY: setup test demo learn clean-venv
 
+# `make setup RECORD=1` / `make test RECORD=1` also write their wall time into $(RECORD_JSON)
+# (rzdg/utils/suite_record.py; the README's "make test" block is rendered from it)
+RECORD ?=
+RECORD_JSON := benchmarks/results/suite_times.json
+
 setup: $(STAMP)
 
 # Re-runs only when a requirements file or setup.py changes; each pip step is a no-op when satisfied.
 $(STAMP): $(REQS)
 	@echo "[setup] creating/updating $(VENV) (cold build of mmcv takes ~11 min on 2 cores)"
+	@date +%s > .rzdg-setup-start
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
 	$(PIP) install -q -r requirements/build.txt
 	$(PIP) install -q -r requirements/torch.txt
@@ -31,11 +37,16 @@ $(STAMP): $(REQS)
 	$(PIP) install -q --no-deps --no-build-isolation -e .
 	$(PY) -c "import rzdg; rzdg.check_stack()"
 	touch $(STAMP)
+	@if [ -n "$(RECORD)" ]; then \
+		$(PY) -m rzdg.utils.suite_record --out $(RECORD_JSON) --key make_setup \
+			--since $$(cat .rzdg-setup-start); fi
+	@rm -f .rzdg-setup-start
 
 # two pytest-xdist workers, one file each at a time (module fixtures are built once per file)
 TEST_WORKERS ?= 2
 test: setup
-	$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile tests
+	RZDG_RECORD_SUITE=$(if $(RECORD),$(CURDIR)/$(RECORD_JSON),) \
+		$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile tests
 
 demo: setup
 	$(PY) tools/demo.py --out work_dirs/demo

@@ -1,9 +1,32 @@
 """Shared test setup: headless plotting, deterministic single-threaded torch."""
 import os
+from pathlib import Path
 
 os.environ.setdefault('MPLBACKEND', 'Agg')
 
+import time  # noqa: E402
+
 import pytest  # noqa: E402
+
+_SESSION_START = {}
+
+
+def pytest_sessionstart(session):
+    _SESSION_START['t'] = time.time()
+
+
+def pytest_sessionfinish(session, exitstatus):
+    """``RZDG_RECORD_SUITE=JSON`` (``make test RECORD=1``): the suite's wall time and counts go
+    into that JSON (rzdg/utils/suite_record.py), written by the controller, not the workers."""
+    out = os.environ.get('RZDG_RECORD_SUITE')
+    if not out or hasattr(session.config, 'workerinput') or 't' not in _SESSION_START:
+        return
+    from rzdg.utils.suite_record import record_duration
+    stats = session.config.pluginmanager.get_plugin('terminalreporter').stats
+    counts = {k: len(stats.get(k, [])) for k in ('passed', 'failed', 'error', 'skipped')}
+    record_duration(out, 'make_test', time.time() - _SESSION_START['t'],
+                    repo=Path(__file__).resolve().parents[1], exit_status=int(exitstatus),
+                    workers=session.config.getoption('numprocesses', None), **counts)
 
 
 @pytest.fixture(autouse=True)

@@ -7,11 +7,11 @@ from pathlib import Path
 
 from mmengine.runner import Runner
 
-from cfg_fixture import overfit, shrink_lidar_grid
+from cfg_fixture import overfit, shrink_images, shrink_lidar_grid
 
 # RZDG_OVERFIT_BREAK: train on labels with one convention broken (the evaluation keeps the true
 # ones); the overfit test of that model must then fail
-BREAKS = {'swap_lw': 'PointPillars: l and w of every LiDAR box swapped',
+BREAKS = {'swap_lw': 'PointPillars, MVXNet: l and w of every LiDAR box swapped',
           'smoke_depth': 'SMOKE: every camera box at 1.2 x its depth along its viewing ray'}
 
 
@@ -153,6 +153,37 @@ def small_pointpillars(cfg):
     model.neck.out_channels = [32, 32, 32]
     model.bbox_head.in_channels = model.bbox_head.feat_channels = 96
     return cfg
+
+
+def small_mvxnet(scale=(320, 180)):
+    """MVXNet on the fixture's grid (:func:`shrink_lidar_grid`, the recipe's 0.05 m voxels) with
+    a ResNet-18 / 64-channel FPN image branch whose BN trains (the recipe's frozen BN stands for
+    pretrained weights, which a test has none of), 64-channel point fusion, a 64 / 128 SECOND
+    and a 128-channel head; images at ``scale`` in training and test (the overfit drops the
+    recipe's multi-scale resize, so a fixed one takes its place)."""
+    def reduce(cfg):
+        shrink_lidar_grid(cfg)
+        shrink_images(cfg, scale)
+        model = cfg.model
+        bn = dict(type='BN', requires_grad=True)
+        model.img_backbone.update(depth=18, frozen_stages=-1, norm_cfg=bn, norm_eval=False,
+                                  style='pytorch', init_cfg=None)
+        model.img_neck.update(in_channels=[64, 128, 256, 512], out_channels=64, norm_cfg=bn)
+        model.pts_voxel_encoder.fusion_layer.update(img_channels=64, mid_channels=64,
+                                                    out_channels=64)
+        model.pts_middle_encoder.in_channels = 64
+        model.pts_backbone.update(layer_nums=[3, 3], out_channels=[64, 128])
+        model.pts_neck.update(in_channels=[64, 128], out_channels=[64, 64])
+        model.pts_bbox_head.update(in_channels=128, feat_channels=128)
+        train = innermost(cfg.train_dataloader.dataset)
+        if not any(step['type'] in ('Resize', 'RandomResize') for step in train.pipeline):
+            at = next(k for k, step in enumerate(train.pipeline)
+                      if step['type'] == 'LoadImageFromFile') + 1
+            train.pipeline = [*train.pipeline[:at],
+                              dict(type='Resize', scale=scale, keep_ratio=True),
+                              *train.pipeline[at:]]
+        return cfg
+    return reduce
 
 
 def seg_overfit_frames(root: Path, frames=('000012', '000013')) -> Path:

@@ -1,8 +1,11 @@
-"""One SMOKE overfit run outside the suite, to tune tests/test_overfit_smoke.py: the reduced
-SMOKE (overfit_lib.small_smoke) on the overfit fixture, its matched share and APs as JSON.
+"""One overfit run outside the suite, to tune tests/test_overfit_smoke.py or
+tests/test_overfit_mvxnet.py: the reduced SMOKE (overfit_lib.small_smoke) or MVXNet
+(overfit_lib.small_mvxnet) on the overfit fixture, its matched shares and APs as JSON.
 
     python tests/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
         --batch 2 --json OUT.json
+    python tests/overfit_trial.py --model mvxnet --fixture DIR --iters 500 --lr 3e-3 \
+        --scale 320 180 --json OUT.json
 
 ``--fixture`` is an overfit fixture (overfit_lib.overfit_fixture; written there if missing).
 """
@@ -17,14 +20,15 @@ sys.path[:0] = [str(REPO), str(REPO / 'tests')]
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    p.add_argument('--model', choices=('smoke', 'mvxnet'), default='smoke')
     p.add_argument('--fixture', type=Path, required=True)
-    p.add_argument('--work-dir', type=Path, default=REPO / 'work_dirs' / 'overfit_smoke')
+    p.add_argument('--work-dir', type=Path, help='default work_dirs/overfit_<model>')
     p.add_argument('--iters', type=int, default=500)
     p.add_argument('--lr', type=float, default=1e-3)
     p.add_argument('--scale', type=int, nargs=2, default=(320, 180), metavar=('W', 'H'))
     p.add_argument('--batch', type=int, default=2)
     p.add_argument('--channels', type=int, nargs=6, default=(8, 16, 32, 64, 128, 256),
-                   help='the DLA-34 levels\' widths (default half width)')
+                   help='SMOKE: the DLA-34 levels\' widths (default half width)')
     p.add_argument('--gn-groups', type=int, default=8)
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
@@ -32,21 +36,37 @@ def main(argv=None) -> int:
     torch.set_num_threads(1)                  # as one pytest-xdist worker
     import rzdg.openmmlab  # noqa: F401
     from overfit_lib import (detections_per_gt, matched_share, overfit_fixture, run_overfit,
-                             small_smoke)
+                             small_mvxnet, small_smoke)
     from rzdg.utils.io import atomic_dump_json
     from rzdg.utils.provenance import git_commit, machine_description
     if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
         overfit_fixture(args.fixture)
+    command = 'python tests/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None else argv)
+    work_root = args.work_dir or REPO / 'work_dirs' / f'overfit_{args.model}'
+    if args.model == 'mvxnet':
+        name = f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
+        work = work_root / name
+        metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
+                              iterations=args.iters, lr=args.lr, cosine=True,
+                              reduce=small_mvxnet(tuple(args.scale)))
+        pred = work / 'test' / 'predictions'
+        report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
+                      fixture_seed=0, model='mvxnet', iters=args.iters, lr=args.lr,
+                      scale=list(args.scale), train_s=metrics['train_s'],
+                      matched_iou3d_0_5=matched_share(args.fixture, pred),
+                      ap40_moderate={k: v for k, v in metrics.items() if 'AP40_moderate' in k})
+        atomic_dump_json(args.json, report)
+        print(json.dumps(report, indent=1))
+        return 0
     name = (f'smoke_{args.scale[0]}x{args.scale[1]}_b{args.batch}_lr{args.lr:g}_{args.iters}'
             f'_w{args.channels[0]}')
-    work = args.work_dir / name
+    work = work_root / name
     metrics = run_overfit('configs/smoke_rzdg_sim_cpu.py', args.fixture, work,
                           iterations=args.iters, lr=args.lr, cosine=True,
                           reduce=small_smoke(tuple(args.scale), args.batch,
                                              tuple(args.channels), args.gn_groups))
     pred = work / 'test' / 'predictions'
-    report = dict(command='python tests/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None
-                                                                     else argv),
+    report = dict(command=command,
                   commit=git_commit(REPO), machine=machine_description(), fixture_seed=0,
                   iters=args.iters, lr=args.lr, scale=list(args.scale), batch=args.batch,
                   channels=list(args.channels), gn_groups=args.gn_groups,

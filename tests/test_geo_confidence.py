@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rzdg.benchmark.learning import TUNING_SEEDS
-from rzdg.datasets.readers import LabelObject, RZDGRoot, format_label
+from rzdg.datasets.readers import GeoObject, LabelObject, RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.geo.confidence import (MEDIAN_CHI2_2DOF, combine, confirmed, consistency, in_fov,
                                  visibility_ratio)
@@ -19,7 +19,7 @@ from rzdg.geo.config import (GEO_TUNING_SEED, PAPER_CONFIG, confidence_params,
 from rzdg.geo.exact import SceneFrame
 from rzdg.geo.pipeline import GeoPrediction, run_geoloc
 from rzdg.geo.poses import HeadingParams
-from rzdg.geo.sweep import sweep_min_confidence
+from rzdg.geo.sweep import reweighted, sweep_min_confidence, sweep_weights
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 from rzdg.structures.frames import rot_z
 
@@ -209,9 +209,47 @@ def test_sweep_cli_writes_json_and_png(drive, tmp_path):
         (pred / f'{frame_id}.txt').write_text(''.join(format_label(o) for o in objs))
     report = _benchmark_main()(['--data', str(root), '--pred', str(pred), '--sweep-confidence',
                                 '--sweep-step', '0.1', '--json', str(tmp_path / 's.json'),
-                                '--png', str(tmp_path / 's.png')])
+                                '--png', str(tmp_path / 's.png'), '--visibility-weights', '0',
+                                '1'])
     saved = json.loads((tmp_path / 's.json').read_text())
     assert saved['best'] == report['best'] and len(saved['rows']) == 11
+    # one row per weight pair tried (the config's consistency weight kept), the best one named
+    assert [g['weights']['visibility'] for g in saved['grid']] == [0.0, 1.0]
+    assert {g['weights']['consistency'] for g in saved['grid']} == {
+        DEFAULT['confidence']['weights']['consistency']}
+    assert saved['best_weights'] in [g['weights'] for g in saved['grid']]
     assert saved['data_seed'] is None and not saved['tuned_on_tuning_seed']
     assert '--sweep-confidence' in saved['command']
     assert (tmp_path / 's.png').read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def _candidate(k, score, visibility, lat_deg, weights):
+    terms = dict(score=score, visibility=visibility, consistency=1.0)
+    return GeoPrediction('s', k, 'barrier', lat_deg, 11.0, None, score, 5, 0.1, '0', '4', 5.0,
+                         combine(terms, weights), visibility, 1.0, 8)
+
+
+def test_weight_sweep_picks_the_weights_that_separate_objects_from_clutter():
+    """True barriers scored 0.5 but detected in 40 % of their frames in view, clutter scored
+    0.3 and seen in 90 %: with the plain product (clutter 0.27 > objects 0.2) no threshold
+    separates them, without the visibility term (0.5 > 0.3) one does."""
+    plain = dict(score=1.0, visibility=1.0, consistency=1.0)
+    step = 1e-4                       # degrees of latitude: 11 m between neighbours
+    objects = [_candidate(k, 0.5, 0.4, 48.0 + k * step, plain) for k in range(4)]
+    clutter = [_candidate(10 + k, 0.3, 0.9, 48.0005 + k * step, plain) for k in range(4)]
+    truth = {'s': [GeoObject(k, 'barrier', 48.0 + k * step, 11.0) for k in range(4)]}
+    candidates = {'s': objects + clutter}
+    no_vis = dict(score=1.0, visibility=0.0, consistency=1.0)
+    # recombined from the stored terms, exactly as the pipeline combines them
+    again = reweighted(candidates, no_vis)['s']
+    assert [p.confidence for p in again] == [combine(dict(score=p.score, visibility=p.visibility,
+                                                          consistency=p.consistency), no_vis)
+                                             for p in again]
+    thresholds = np.linspace(0, 1, 51)
+    assert sweep_min_confidence(candidates, truth, thresholds)['best']['barrier']['f1'] < 1
+    sweep = sweep_weights(candidates, truth, [plain, no_vis], thresholds)
+    assert sweep['best_weights'] == no_vis
+    assert sweep['best']['barrier']['f1'] == 1.0 and 0.3 < sweep['best']['barrier'][
+        'min_confidence'] <= 0.5
+    assert [g['weights'] for g in sweep['grid']] == [plain, no_vis]
+    assert sweep['grid'][0]['mean_best_f1'] < sweep['grid'][1]['mean_best_f1'] == 1.0

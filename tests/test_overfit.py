@@ -12,6 +12,8 @@ import pytest
 from overfit_lib import (matched_share, overfit_break, run_overfit, small_pointpillars,
                          write_swapped_length_width)
 
+pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"` skips it
+
 BREAK = overfit_break()
 
 # A 16/32/64 PointPillars at batch 1 on the fixture's 16 train frames, AdamW lr 3e-3 annealed

@@ -5,6 +5,8 @@ import pytest
 
 from overfit_lib import run_overfit, seg_overfit_frames, small_segmenter
 
+pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"` skips it
+
 
 # SegFormer-B0 at 320x180, 200 iterations, lr 6e-4 dropped 10x at 75 %, seed 0: mIoU 92.6 on the
 # two frames (barrier IoU 90.6); 300 iterations at a constant rate gave 92.4 (barrier 90.2)

@@ -17,10 +17,10 @@ from overfit_lib import (CLASSES, detections_per_gt, matched_share, overfit_brea
 BREAK = overfit_break()
 # Out of `make test` for now (#19): it passes (fresh clone at ef0c5aa, 434 s on one worker) but
 # puts the idle suite at 11 min 16 s, over the 10-min limit; run it by hand until it is cheaper
-pytestmark = pytest.mark.skipif(
+pytestmark = [pytest.mark.slow, pytest.mark.skipif(
     os.environ.get('RZDG_SMOKE_OVERFIT') != '1',
     reason='#19: passes in 434 s but puts make test over 10 min; run by hand with '
-           'RZDG_SMOKE_OVERFIT=1 pytest tests/test_overfit_smoke.py')
+           'RZDG_SMOKE_OVERFIT=1 pytest tests/test_overfit_smoke.py')]
 
 # DLA-34 levels 4 ... 128 wide (GN of 4 groups), batch 2, Adam lr 5e-3 annealed to 0 by a
 # cosine, seed 0, one thread. Measured with tests/overfit_trial.py

@@ -136,3 +136,55 @@ def test_missing_json_names_the_block(tmp_path, capsys):
     shutil.copy(README, readme)
     code, _, err = _check(readme, capsys, results=tmp_path / 'nothing')
     assert code == 2 and "block 'demo-table'" in err and 'does not exist' in err
+
+
+def test_analysis_renderers_on_hand_made_json():
+    stats = {'road_beacon': dict(objects_per_frame=6.834, mask_px_per_frame=3998.3,
+                                 mask_px_per_object=585.4, face_on_share=1.0,
+                                 points_per_box_median_by_range_m={'10-20': 15.0}),
+             'barrier': dict(objects_per_frame=3.94, mask_px_per_frame=5197.1,
+                             mask_px_per_object=1319.0, face_on_share=0.513,
+                             points_per_box_median_by_range_m={'10-20': 25.0})}
+    rows = readme_tables.sim_stats_table(dict(stats=stats, sim_config=dict(lidar_beams=64),
+                                              barrier_over_beacon_px_per_object=2.25)).split('\n')
+    assert rows[2] == '| objects per frame | 6.83 | 3.94 | 2.68 / 6.51 (CARLA sim 4.57 / 3.28) |'
+    assert rows[4] == '| mask px per object | 585 | 1,319 | 4.3 K / 12.4 K |'
+    assert rows[6] == '| seen face-on | 100 % | 51 % | – |'
+    cell = dict(n=4, recall={'0.1': 0.75, '0.3': 0.5})
+    recall = {g: {'by_range_m': {'0-10': cell, '10-20': dict(n=0, recall={})}}
+              for g in ('barrier', 'barrier/board', 'barrier/wall', 'barrier/fence',
+                        'road_beacon')}
+    analysis = dict(settings=dict(score_thresholds=[0.3, 0.1]),
+                    matchings={m: dict(recall=recall) for m in ('centre_0.5m', 'iou3d_0.5')})
+    rows = readme_tables.recall_by_range_table(analysis).split('\n')
+    assert rows[2] == '| barrier, centre within 0.5 m | 0.75 | - | - | - | - |'   # at 0.1
+    assert rows[4].startswith('| boards (1.6 × 0.3 m), 3D IoU ≥ 0.5 | 0.75 (4) | - |')
+    run = dict(fusion='robust', predictions=dict(f1=0.8, per_class_f1=dict(
+        road_beacon=0.9, barrier=0.7)), simulated=dict(f1_mean=0.76, f1_std=0.02,
+        per_class_f1_mean=dict(road_beacon=0.88, barrier=0.6)), f1_gap=-0.04,
+        within_bar=True, gt_boxes_f1=0.95)
+    validation = dict(command='python tools/benchmark_geo.py --validate-noise pointpillars',
+                      bar_f1=0.05, pipelines=dict(default=run, wa=dict(run, fusion='wa',
+                                                                       within_bar=False)))
+    rows = readme_tables.noise_validation_table(validation).split('\n')
+    assert rows[2] == ('| default (robust) | 0.800 (0.900, 0.700) | 0.760 ± 0.020 (0.880, '
+                       '0.600) | −0.040 | yes | 0.950 |')
+    assert rows[3].startswith('| WA |') and '| **no** |' in rows[3]
+
+
+def test_suite_times_are_recorded_merged_and_rendered(tmp_path):
+    from rzdg.utils.suite_record import main, record_duration
+    out = tmp_path / 'suite_times.json'
+    record_duration(out, 'make_test', 301.26, repo=REPO, passed=390, skipped=2, failed=0,
+                    workers=2)
+    assert main(['--out', str(out), '--key', 'make_setup', '--since', '0']) == 0
+    saved = json.loads(out.read_text())
+    assert saved['make_test']['seconds'] == 301.3 and saved['make_test']['passed'] == 390
+    assert set(saved) == {'make_setup', 'make_test'}          # merged, not overwritten
+    rows = readme_tables.suite_times_table(saved).split('\n')
+    assert rows[3].startswith('| `make test` (2 workers) | 5 min 1 s | 390 passed, 2 skipped |')
+    with pytest.raises(ValueError, match='key'):
+        record_duration(out, 'make_lint', 1.0)
+    out.write_text('{broken')
+    with pytest.raises(ValueError, match='not JSON'):
+        record_duration(out, 'make_test', 1.0)

@@ -306,6 +306,10 @@ def test_tracker_sections_of_the_geo_configs_hold_tracker_keys_only():
         RZDGTracker.from_config(cfg)
     with pytest.raises(ValueError, match='unknown tracker keys'):
         RZDGTracker.from_config({**default, 'frame': 'world'})
+    # the type key is honoured only for the tracker the pipeline runs, never ignored
+    assert default['type'] == 'RZDGTracker'
+    with pytest.raises(ValueError, match="tracker type 'AB3DMOT'"):
+        RZDGTracker.from_config({**default, 'type': 'AB3DMOT'})
 
 
 def test_registered_by_the_openmmlab_import():

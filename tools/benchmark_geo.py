@@ -23,7 +23,9 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
    class against the minimum track confidence (rzdg/geo/confidence.py) of the geo config, the
    best threshold per class, as JSON (``--json``) and a PNG curve (``--png``); run it on a
    tuning seed's data (``rzdg.geo.config.GEO_TUNING_SEED``) to choose
-   ``confidence.min_confidence`` in configs/geoloc/default.py.
+   ``confidence.min_confidence`` in configs/geoloc/default.py. With ``--visibility-weights`` /
+   ``--consistency-weights`` it does so for each combination of the terms' weights and picks
+   the combination whose classes' best F1s have the highest mean (``confidence.weights``).
 
 4. ``--validate-noise SPEC``: is a measured detector model (``--noise pointpillars``,
    :mod:`rzdg.sim.detector_model`) as hard for geo-localization as the detector it was measured
@@ -44,7 +46,8 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
         [--seed 1000] [--data ROOT --split val] [--json out.json]
         [--speed-only] [--speed-json benchmarks/results/geo_speed.json]
     python tools/benchmark_geo.py --data ROOT [--split val] --pred DIR --sweep-confidence
-        [--config configs/geoloc/default.py] --json sweep.json --png sweep.png
+        [--config configs/geoloc/default.py] [--visibility-weights W ...]
+        [--consistency-weights W ...] --json sweep.json --png sweep.png
     python tools/benchmark_geo.py --data ROOT [--split val] --pred DIR \
         --validate-noise pointpillars [--noise-seeds 5] --json validation.json
 """
@@ -271,15 +274,27 @@ def data_seed(root) -> int | None:
     return json.loads(path.read_text()).get('seed') if path.is_file() else None
 
 
+def weight_grid(configured: dict, args) -> list[dict]:
+    """The confidence weights the sweep tries: the config's, or every combination of
+    ``--visibility-weights`` x ``--consistency-weights`` with the score's weight 1 (raising every
+    weight k-fold raises each confidence to the k-th power: the same ranking, other thresholds)."""
+    if args.visibility_weights is None and args.consistency_weights is None:
+        return [dict(configured)]
+    vis = args.visibility_weights or [configured['visibility'] / configured['score']]
+    cons = args.consistency_weights or [configured['consistency'] / configured['score']]
+    return [dict(score=1.0, visibility=float(v), consistency=float(c)) for v in vis for c in cons]
+
+
 def confidence_sweep(args, argv: list) -> dict:
     """Section 3 of the module doc: the sweep of ``confidence.min_confidence`` (``argv``: the
     command line, recorded with the numbers)."""
-    from rzdg.geo.sweep import plot_sweep, sweep_min_confidence
+    from rzdg.geo.sweep import plot_sweep, sweep_weights
     cfg = load_geoloc_config(args.config)
     scenes = load_all(args.data, args.split, None, cfg['headings'], args.pred)
     candidates = {s.scene: localize_scene(s, cfg, confirm=False) for s in scenes}
     thresholds = np.round(np.arange(0.0, 1.0 + 1e-9, args.sweep_step), 6)
-    sweep = sweep_min_confidence(candidates, {s.scene: s.gt for s in scenes}, thresholds)
+    sweep = sweep_weights(candidates, {s.scene: s.gt for s in scenes},
+                          weight_grid(cfg['confidence']['weights'], args), thresholds)
     seed = data_seed(args.data)
     report = dict(
         command='python tools/benchmark_geo.py ' + shlex.join(argv),
@@ -296,6 +311,14 @@ def confidence_sweep(args, argv: list) -> dict:
         print(f"{row['min_confidence']:8.2f} " + ' '.join(
             f"{m['precision']:7.3f} {m['recall']:7.3f} {m['f1']:7.3f}"
             for m in row['per_class'].values()))
+    if len(sweep['grid']) > 1:
+        for row in sweep['grid']:
+            w = row['weights']
+            print(f"weights visibility {w['visibility']:g} consistency {w['consistency']:g}: "
+                  + ', '.join(f"{c} F1 {b['f1']:.3f} @ {b['min_confidence']:.2f}"
+                              for c, b in row['best'].items())
+                  + f"; mean {row['mean_best_f1']:.3f}")
+        print(f"best weights: {sweep['best_weights']}")
     for cls, b in sweep['best'].items():
         print(f"best {cls}: min_confidence {b['min_confidence']:.2f}: P {b['precision']:.3f} "
               f"R {b['recall']:.3f} F1 {b['f1']:.3f} (TP {b['tp']}, FP {b['fp']}, FN {b['fn']})")
@@ -416,6 +439,11 @@ def main(argv=None):
                         help='geo config of the confidence sweep')
     parser.add_argument('--sweep-step', type=float, default=0.02,
                         help='threshold step of the sweep, from 0 to 1')
+    parser.add_argument('--visibility-weights', type=float, nargs='+', metavar='W',
+                        help="with --sweep-confidence: the visibility term's weights to try "
+                             "(with --consistency-weights: every combination; score weight 1)")
+    parser.add_argument('--consistency-weights', type=float, nargs='+', metavar='W',
+                        help="with --sweep-confidence: the consistency term's weights to try")
     parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
     parser.add_argument('--validate-noise', metavar='SPEC',
                         help='with --data and --pred: F1 of the predictions against that of the '
@@ -444,6 +472,8 @@ def main(argv=None):
         if not (args.data and args.pred):
             parser.error('--validate-noise needs --data and --pred')
         return noise_validation(args, sys.argv[1:] if argv is None else list(argv))
+    if args.visibility_weights or args.consistency_weights:
+        parser.error('--visibility-weights / --consistency-weights go with --sweep-confidence')
     if args.pred or args.png:
         parser.error('--pred and --png go with --sweep-confidence or --validate-noise')
     source = args.source

@@ -20,19 +20,13 @@ from tqdm import tqdm
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES  # noqa: E402
 from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot  # noqa: E402
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
 from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
 
 
-# the paper's datasets (paper.md / the issue tracker): objects and mask pixels per frame
-PAPER_FIGURES = {
-    'real': {'road_beacon': {'objects_per_frame': 2.68, 'mask_px_per_frame': 11600},
-             'barrier': {'objects_per_frame': 6.51, 'mask_px_per_frame': 81000}},
-    'sim (CARLA)': {'road_beacon': {'objects_per_frame': 4.57},
-                    'barrier': {'objects_per_frame': 3.28}},
-}
 RANGE_BINS_M = (0, 10, 20, 30, 50, 100)
 FACE_ON_DEG = 45.0
 

@@ -34,6 +34,12 @@ BLOCKS = {
     'learning-table-iv': ('learning.json', lambda d: readme_tables.table_iv(d['models'])),
     'demo-table': ('demo.json', _demo_table),
     'geo-suite-table': ('geo.json', readme_tables.geo_suite_table),
+    'sim-stats-table': ('sim_stats.json', readme_tables.sim_stats_table),
+    'barrier-recall-table': ('detection_errors_pointpillars_seed2026.json',
+                             readme_tables.recall_by_range_table),
+    'noise-validation-table': ('noise_validation_pointpillars_seed7.json',
+                               readme_tables.noise_validation_table),
+    'geo-speed-table': ('geo_speed.json', readme_tables.geo_speed_table),
 }
 MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
 

@@ -46,18 +46,25 @@ confidence = dict(
     fov=dict(x_min_m=0.0, x_max_m=46.08, y_max_abs_m=15.36, hfov_deg=90.0),
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
-    weights=dict(score=1.0, visibility=1.0, consistency=1.0),
-    # Chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim, val split: 4 scenes, 100
-    # key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped CPU PointPillars'
-    # predictions (the 2,400-iteration detector of benchmarks/results/learning.json, NMS at 0.4),
-    # the lowest threshold of each class's highest F1 @ 1 m:
+    # Weights and thresholds chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim,
+    # val split: 4 scenes, 100 key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped
+    # CPU PointPillars' predictions (the 2,400-iteration detector of learning.json, NMS at 0.4):
+    # every visibility x consistency weight pair, each class's threshold the lowest of its highest
+    # F1 @ 1 m, the pair of the highest mean of those F1s:
     #   python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
     #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_2400 \
     #       --data-root work_dirs/tuning/seed7
     #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
-    #       --pred work_dirs/tuning/pp_2400/predictions --sweep-confidence \
+    #       --pred work_dirs/tuning/pp_2400/predictions --sweep-confidence --sweep-step 0.01 \
+    #       --visibility-weights 0 0.125 0.25 0.5 1 --consistency-weights 0 0.25 0.5 1 \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
-    # road_beacon 0.32: F1 0.898 (P 0.957, R 0.846); barrier 0.36: F1 0.562 (P 0.947, R 0.400).
+    # Mean best F1 (barrier / road_beacon): visibility 1, consistency 1 (the plain product) 0.730
+    # (0.562 / 0.898); visibility 0.25, consistency 0: 0.810 (0.722 / 0.898). Full weight on
+    # visibility dropped true barriers detected in under half of their frames in view (a tenth
+    # of them below 0.42); consistency never helped: false tracks are as consistent as true ones
+    # (1 for over three quarters of both), so it is computed and published but weighs nothing.
+    # road_beacon 0.40: F1 0.898 (P 0.957, R 0.846); barrier 0.39: F1 0.722 (P 0.963, R 0.578).
     # The barriers' recall is the detector's: see README, Results.
-    min_confidence=dict(road_beacon=0.32, barrier=0.36))
+    weights=dict(score=1.0, visibility=0.25, consistency=0.0),
+    min_confidence=dict(road_beacon=0.40, barrier=0.39))

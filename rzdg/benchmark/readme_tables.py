@@ -113,3 +113,136 @@ def geo_suite_table(suite: dict) -> str:
         out.append([f'`{name}`', *cells, '-' if not paper else
                     f"{_paper_f1(paper['lf'])} / {_paper_f1(paper['wa'])}"])
     return markdown_table(GEO_SUITE_HEADER, out)
+
+
+# ---------------------------------------------------------------- dataset and error analyses
+def _kilo(value: float) -> str:
+    return f'{value / 1000:.1f} K'
+
+
+def _per_object(row: dict):
+    if row.get('mask_px_per_object') is not None:
+        return row['mask_px_per_object']
+    if row.get('mask_px_per_frame') and row.get('objects_per_frame'):
+        return row['mask_px_per_frame'] / row['objects_per_frame']
+    return None
+
+
+def sim_stats_table(record: dict) -> str:
+    """tools/dataset_stats.py's JSON: objects and mask pixels per frame and object, the face-on
+    share and the median LiDAR points at 10-20 m per class, beside the paper's real data."""
+    stats, beams = record['stats'], record['sim_config']['lidar_beams']
+    beacon, barrier = stats['road_beacon'], stats['barrier']
+    real, carla = report.PAPER_DATA['real'], report.PAPER_DATA['sim (CARLA)']
+    paper_px = [_per_object(real[c]) for c in report.CLASSES]
+    rows = [
+        ['objects per frame', f"{beacon['objects_per_frame']:.2f}",
+         f"{barrier['objects_per_frame']:.2f}",
+         ' / '.join(f"{real[c]['objects_per_frame']:.2f}" for c in report.CLASSES)
+         + ' (CARLA sim ' + ' / '.join(f"{carla[c]['objects_per_frame']:.2f}"
+                                       for c in report.CLASSES) + ')'],
+        ['mask px per frame', _kilo(beacon['mask_px_per_frame']),
+         _kilo(barrier['mask_px_per_frame']),
+         ' / '.join(_kilo(real[c]['mask_px_per_frame']) for c in report.CLASSES)],
+        ['mask px per object', f"{beacon['mask_px_per_object']:,.0f}",
+         f"{barrier['mask_px_per_object']:,.0f}", ' / '.join(_kilo(v) for v in paper_px)],
+        ['barrier / beacon px per object', '', f"{record['barrier_over_beacon_px_per_object']:.2f}",
+         f'{paper_px[1] / paper_px[0]:.2f}'],
+        ['seen face-on', f"{beacon['face_on_share']:.0%}".replace('%', ' %'),
+         f"{barrier['face_on_share']:.0%}".replace('%', ' %'), '–'],
+        [f'median LiDAR points at 10–20 m ({beams} beams)',
+         f"{beacon['points_per_box_median_by_range_m']['10-20']:.0f}",
+         f"{barrier['points_per_box_median_by_range_m']['10-20']:.0f}", '–'],
+    ]
+    return markdown_table(('per class', 'road beacon', 'barrier', 'paper real (beacon / barrier)'),
+                          rows)
+
+
+RECALL_RANGES_M = ('0-10', '10-20', '20-30', '30-40', '40-50')
+RECALL_ROWS = (('barrier, centre within 0.5 m', 'centre_0.5m', 'barrier', False),
+               ('barrier, 3D IoU ≥ 0.5', 'iou3d_0.5', 'barrier', False),
+               ('boards (1.6 × 0.3 m), 3D IoU ≥ 0.5', 'iou3d_0.5', 'barrier/board', True),
+               ('guide walls (1.8–2.0 m), 3D IoU ≥ 0.5', 'iou3d_0.5', 'barrier/wall', True),
+               ('fence panels (3.45 m), 3D IoU ≥ 0.5', 'iou3d_0.5', 'barrier/fence', True),
+               ('road_beacon, centre within 0.5 m', 'centre_0.5m', 'road_beacon', False))
+
+
+def recall_by_range_table(analysis: dict) -> str:
+    """tools/analyze_detections.py's JSON: recall at its lowest score threshold by GT range,
+    per class and barrier kind (with the GT count of each kind's cell)."""
+    threshold = f"{min(analysis['settings']['score_thresholds']):g}"
+    rows = []
+    for label, matching, group, with_n in RECALL_ROWS:
+        by_range = analysis['matchings'][matching]['recall'][group]['by_range_m']
+        cells = []
+        for band in RECALL_RANGES_M:
+            cell = by_range.get(band)
+            if not cell or not cell['n']:
+                cells.append('-')
+                continue
+            text = f"{cell['recall'][threshold]:.2f}"
+            cells.append(f"{text} ({cell['n']})" if with_n else text)
+        rows.append([label, *cells])
+    bands = (b.replace('-', '–') for b in RECALL_RANGES_M)
+    return markdown_table(('recall by range (m)', *bands), rows)
+
+
+def noise_validation_table(record: dict) -> str:
+    """benchmark_geo.py --validate-noise's JSON: F1 of the predictions, of GT boxes with the
+    measured noise (mean ± std over its seeds) and without, per pipeline, the gap and the bar."""
+    rows = []
+    for name, p in record['pipelines'].items():
+        pred, sim = p['predictions'], p['simulated']
+        classes = [c for c in report.CLASSES if c in pred['per_class_f1']]
+        rows.append([
+            f"{name} ({p['fusion']})" if name == 'default' else name.upper(),
+            f"{pred['f1']:.3f} (" + ', '.join(f"{pred['per_class_f1'][c]:.3f}" for c in classes)
+            + ')',
+            f"{sim['f1_mean']:.3f} ± {sim['f1_std']:.3f} ("
+            + ', '.join(f"{sim['per_class_f1_mean'][c]:.3f}" for c in classes) + ')',
+            f"{p['f1_gap']:+.3f}".replace('-', '−'), 'yes' if p['within_bar'] else '**no**',
+            f"{p['gt_boxes_f1']:.3f}"])
+    spec = record['command'].split('--validate-noise')[1].split()[0]
+    return markdown_table(('pipeline', 'predictions (beacon, barrier)', f'GT boxes + `{spec}`',
+                           'gap',
+                           f"within ±{record['bar_f1']:g}", 'GT boxes alone'), rows)
+
+
+def geo_speed_table(record: dict) -> str:
+    """benchmark_geo.py --speed-json: frames per CPU second of the per-scene work and of the
+    tracker alone, per detection density."""
+    rows = [[r['density'], f"{r['objects_per_frame']:.1f}", r['pipeline'],
+             f"{r['frames_per_cpu_s']:,.0f}", f"{r['tracker_frames_per_cpu_s']:,.0f}"]
+            for r in record['rows']]
+    return markdown_table(('detections', 'per frame', 'pipeline',
+                           'frames per CPU s: tracking + fusion + transform', 'tracker alone'),
+                          rows) + f"\n\n(commit {record['commit'][:7]}, {record['machine']}; " \
+        f"{record['timing']})"
+
+
+def _minutes(seconds: float) -> str:
+    minutes, rest = divmod(int(round(seconds)), 60)
+    return f'{minutes} min {rest} s' if minutes else f'{rest} s'
+
+
+def suite_times_table(record: dict) -> str:
+    """suite_times.json (``make setup RECORD=1`` / ``make test RECORD=1``): each command's wall
+    time, commit, machine and date, with the test counts of ``make test``."""
+    rows = []
+    for key, command in (('make_setup', '`make setup`'), ('make_test', '`make test`')):
+        entry = record.get(key)
+        if entry is None:
+            continue
+        if key == 'make_test':
+            result = ', '.join(f'{entry[k]} {k}' for k in ('passed', 'failed', 'error', 'skipped')
+                               if entry.get(k)) or 'no tests'
+            workers = entry.get('workers')
+            command += f' ({workers} workers)' if workers else ''
+        else:
+            result = 'environment ready'
+        rows.append([command, _minutes(entry['seconds']), result, entry['commit'][:7]
+                     + ('-dirty' if entry['commit'].endswith('-dirty') else ''),
+                     entry['machine'], entry['date'][:10]])
+    if not rows:
+        raise ValueError('suite_times.json has neither make_setup nor make_test')
+    return markdown_table(('command', 'wall time', 'result', 'commit', 'machine', 'date'), rows)

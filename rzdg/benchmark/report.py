@@ -25,6 +25,13 @@ PAPER_GEO = {
     'pointpillars': {'wa': (.515, .809, .626), 'lf': (.133, .205, .160)},
     'mvxnet': {'wa': (.615, .745, .665), 'lf': (.162, .211, .180)},
 }
+# the paper's datasets (paper.md / the issue tracker): objects and mask pixels per frame
+PAPER_DATA = {
+    'real': {'road_beacon': {'objects_per_frame': 2.68, 'mask_px_per_frame': 11600},
+             'barrier': {'objects_per_frame': 6.51, 'mask_px_per_frame': 81000}},
+    'sim (CARLA)': {'road_beacon': {'objects_per_frame': 4.57},
+                    'barrier': {'objects_per_frame': 3.28}},
+}
 CLASSES = ('road_beacon', 'barrier')
 DETECTORS = ('smoke', 'pointpillars', 'mvxnet')
 GEO_FUSIONS = ('default', 'lf', 'wa')   # the default pipeline, the paper's LF and WA

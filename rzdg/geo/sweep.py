@@ -3,8 +3,10 @@ confidence an object needs to be published, from one localization of every objec
 
 Matching is per class, so a class's F1 depends on its own threshold only: one sweep with the
 same threshold for every class gives each class's curve, and the best threshold per class
-(the lowest one of the highest F1, which keeps the most recall).  Choose thresholds on a
-tuning seed's data (:data:`rzdg.geo.config.GEO_TUNING_SEED`), never on evaluation data.
+(the lowest one of the highest F1, which keeps the most recall).  :func:`sweep_weights` does it
+for each combination of the confidence terms' weights, recombining every candidate's confidence
+from its stored terms.  Choose thresholds and weights on a tuning seed's data
+(:data:`rzdg.geo.config.GEO_TUNING_SEED`), never on evaluation data.
 """
 from __future__ import annotations
 
@@ -12,6 +14,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from rzdg.geo.confidence import combine
 from rzdg.geo.pipeline import evaluate
 
 METRIC_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn')
@@ -39,6 +42,35 @@ def sweep_min_confidence(candidates: dict, ground_truth: dict, thresholds,
         k = int(np.flatnonzero(f1 == f1.max())[0])
         best[cls] = dict(min_confidence=rows[k]['min_confidence'], **rows[k]['per_class'][cls])
     return dict(threshold_m=float(threshold_m), rows=rows, best=best)
+
+
+def reweighted(candidates: dict, weights: dict) -> dict:
+    """The candidates with their confidence recombined from their terms under ``weights``."""
+    return {s: [replace(p, confidence=combine(dict(score=p.score, visibility=p.visibility,
+                                                   consistency=p.consistency), weights))
+                for p in preds] for s, preds in candidates.items()}
+
+
+def sweep_weights(candidates: dict, ground_truth: dict, weight_grid, thresholds,
+                  threshold_m: float = 1.0) -> dict:
+    """The threshold sweep for each weights dict of ``weight_grid`` -> ``grid`` (per
+    combination: its weights, each class's best threshold and metrics, ``mean_best_f1`` over the
+    classes with objects or candidates), ``best_weights`` (the highest mean, the first in the grid on ties) and the full
+    sweep of that combination (``rows``, ``best``). One threshold per class is chosen after the
+    weights, so the combination is scored by its classes' best F1s."""
+    grid, sweeps = [], []
+    for weights in weight_grid:
+        sweep = sweep_min_confidence(reweighted(candidates, weights), ground_truth, thresholds,
+                                     threshold_m)
+        # classes with neither objects nor candidates have nothing to weigh
+        f1s = [b['f1'] for b in sweep['best'].values() if b['tp'] + b['fp'] + b['fn']]
+        grid.append(dict(weights=dict(weights), best=sweep['best'],
+                         mean_best_f1=float(np.mean(f1s)) if f1s else 0.0))
+        sweeps.append(sweep)
+    if not grid:
+        raise ValueError('weight_grid is empty')
+    k = int(np.argmax([g['mean_best_f1'] for g in grid]))
+    return dict(grid=grid, best_weights=grid[k]['weights'], **sweeps[k])
 
 
 def plot_sweep(path, sweep: dict, title: str | None = None):

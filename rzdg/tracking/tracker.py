@@ -89,6 +89,12 @@ class RZDGTracker:
 
     @classmethod
     def from_config(cls, cfg: dict) -> 'RZDGTracker':
+        """The tracker of a geo config's ``tracker`` section; its ``type`` (optional, as in an
+        mmengine config) must name this class: the geo pipeline runs no other tracker."""
+        kind = cfg.get('type', cls.__name__)
+        if kind != cls.__name__:
+            raise ValueError(f'tracker type {kind!r}: the geo pipeline runs {cls.__name__} only '
+                             '(set tracker.type to it or leave it out)')
         return cls(**{k: v for k, v in cfg.items() if k != 'type'})
 
     def reset(self):
