@@ -188,3 +188,15 @@ def test_suite_times_are_recorded_merged_and_rendered(tmp_path):
     out.write_text('{broken')
     with pytest.raises(ValueError, match='not JSON'):
         record_duration(out, 'make_test', 1.0)
+
+
+def test_wa_span_table_on_hand_made_json():
+    spans = [dict(span_deg=[0.0, 1.0], objects=48, error_median_m=0.07, share_over_1m=0.0),
+             dict(span_deg=[6.0, 180.0], objects=40, error_median_m=2.78, share_over_1m=0.95)]
+    suite = {'conditions': {'paper_rig': {'wa_heading_spans': spans},
+                            'paper_sim': {'wa_heading_spans': []}}}      # no objects: no row
+    rows = readme_tables.geo_wa_span_table(suite).split('\n')
+    assert rows[0] == '| paper WA, heading change over the tracklet | 0–1° | 6–180° |'
+    assert rows[2:] == ['| `paper_rig` | 48: 0.07 m, 0 % > 1 m | 40: 2.78 m, 95 % > 1 m |']
+    with pytest.raises(ValueError, match='wa_heading_spans'):
+        readme_tables.geo_wa_span_table({'conditions': {'x': {}}})

@@ -13,6 +13,8 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
+import numpy as np
+
 from rzdg.benchmark.learning import TUNING_SEEDS
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG
 
@@ -82,6 +84,10 @@ PIPELINES = {
                         dict(fusion='wa')),
 }
 ROW_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m')
+# #22: the paper's WA averages camera-frame positions and poses apart, which is exact only while
+# the heading stays put; its objects' errors by the heading change over their tracklets
+SPAN_PIPELINE = 'paper_wa'
+SPAN_BINS_DEG = (0.0, 1.0, 3.0, 6.0, 180.0)
 
 
 @dataclass
@@ -108,15 +114,56 @@ def make_drives(root: Path, condition: str, seed: int, scenes: int, frames: int,
 
 
 def score_drives(root: Path, pipelines=tuple(PIPELINES)) -> dict:
-    """Per pipeline, P / R / F1 @ 1 m (and per class F1) of the GT boxes of ``root``."""
+    """Per pipeline, P / R / F1 @ 1 m (and per class F1) of the GT boxes of ``root``; for
+    SPAN_PIPELINE also its objects' (heading span, error) pairs (:func:`heading_spans`)."""
     from rzdg.geo.pipeline import geolocalize_split
     rows = {}
     for name in pipelines:
-        r = geolocalize_split(root, split='all', boxes='gt', config=pipeline_config(name),
-                              progress=False, **PIPELINES[name][2]).results
+        run = geolocalize_split(root, split='all', boxes='gt', config=pipeline_config(name),
+                                progress=False, **PIPELINES[name][2])
+        r = run.results
         rows[name] = {**{k: _rounded(r[k]) for k in ROW_KEYS},
                       'per_class_f1': {c: _rounded(m['f1']) for c, m in r['per_class'].items()}}
+        if name == SPAN_PIPELINE:
+            rows[name]['heading_spans'] = heading_spans(root, run)
     return rows
+
+
+def heading_spans(root: Path, run) -> list:
+    """Per published object of a run: [the change of the recorded heading between its first
+    and last frame (degrees, unwrapped), its distance to the nearest GT object of its class
+    (m)], rounded."""
+    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.geo.metrics import pairwise_haversine_m
+    data = RZDGRoot(root)
+    scenes = data.scenes()
+    out = []
+    for p in run.predictions:
+        frames = scenes[p.scene].frame_ids
+        span = frames[frames.index(p.first_frame):frames.index(p.last_frame) + 1]
+        yaw = np.unwrap(np.radians([data.pose(f).yaw_deg for f in span]))
+        gts = [g for g in run.ground_truth.get(p.scene) or () if g.cls == p.cls]
+        error = float(pairwise_haversine_m(
+            np.array([p.lat_deg]), np.array([p.lon_deg]), np.array([g.lat_deg for g in gts]),
+            np.array([g.lon_deg for g in gts])).min()) if gts else None
+        out.append([round(float(np.degrees(yaw.max() - yaw.min())), 3),
+                    None if error is None else round(error, 3)])
+    return out
+
+
+def span_summary(per_seed: dict) -> list:
+    """SPAN_PIPELINE's objects of every seed, by heading span (SPAN_BINS_DEG): count, median
+    error and the share farther than 1 m from its GT object."""
+    pairs = np.array([pair for rows in per_seed.values()
+                      for pair in rows.get(SPAN_PIPELINE, {}).get('heading_spans', ())
+                      if pair[1] is not None], dtype=np.float64).reshape(-1, 2)
+    out = []
+    for lo, hi in zip(SPAN_BINS_DEG[:-1], SPAN_BINS_DEG[1:]):
+        err = pairs[(pairs[:, 0] >= lo) & (pairs[:, 0] < hi), 1]
+        out.append(dict(span_deg=[lo, hi], objects=int(len(err)),
+                        error_median_m=_rounded(float(np.median(err))) if len(err) else None,
+                        share_over_1m=_rounded(float(np.mean(err > 1.0))) if len(err) else None))
+    return out
 
 
 def pipeline_config(name: str) -> dict:
@@ -157,7 +204,8 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
                 bar = dict(pipeline=cond.bar_pipeline, f1=BAR_F1,
                            met=summary[cond.bar_pipeline]['f1_min'] >= BAR_F1)
             out[condition] = dict(what=cond.what, sim=cond.sim, paper_f1=cond.paper_f1,
-                                  summary=summary, bar=bar, per_seed=per_seed[condition])
+                                  summary=summary, bar=bar, per_seed=per_seed[condition],
+                                  wa_heading_spans=span_summary(per_seed[condition]))
     check_rows = check_case_rows(CHECK, run.pipelines)
     return dict(seeds=list(run.seeds), drives=dict(scenes=run.scenes, frames=run.frames),
                 sensors=SENSORS, pipelines={n: dict(config=PIPELINES[n][0].name,

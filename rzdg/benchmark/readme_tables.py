@@ -246,3 +246,23 @@ def suite_times_table(record: dict) -> str:
     if not rows:
         raise ValueError('suite_times.json has neither make_setup nor make_test')
     return markdown_table(('command', 'wall time', 'result', 'commit', 'machine', 'date'), rows)
+
+
+def geo_wa_span_table(suite: dict) -> str:
+    """geo.json's ``wa_heading_spans``: the paper's WA objects of every seed by the heading
+    change over their tracklet, per condition: objects, median error, share beyond 1 m."""
+    conditions = [c for c, cond in suite['conditions'].items() if cond.get('wa_heading_spans')]
+    if not conditions:
+        raise ValueError('geo.json has no wa_heading_spans (re-run tools/benchmark_geo.py --suite)')
+    bins = suite['conditions'][conditions[0]]['wa_heading_spans']
+    header = ['paper WA, heading change over the tracklet',
+              *(f"{b['span_deg'][0]:g}–{b['span_deg'][1]:g}°" for b in bins)]
+    rows = []
+    for name in conditions:
+        cells = []
+        for b in suite['conditions'][name]['wa_heading_spans']:
+            cells.append('-' if not b['objects'] else
+                         f"{b['objects']}: {b['error_median_m']:.2f} m, "
+                         f"{b['share_over_1m']:.0%}".replace('%', ' %') + ' > 1 m')
+        rows.append([f'`{name}`', *cells])
+    return markdown_table(header, rows)

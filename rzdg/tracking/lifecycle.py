@@ -11,6 +11,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
+
 
 @dataclass(frozen=True)
 class LifeCycle:
@@ -24,3 +26,17 @@ class LifeCycle:
         if self.min_hits < 1 or self.max_age < 1:
             raise ValueError(f'min_hits and max_age must be >= 1, got {self.min_hits}, '
                              f'{self.max_age}')
+
+
+def confirms(hits, min_hits, step: int, early_output: bool) -> np.ndarray:
+    """Which matched tracks are confirmed at ``step`` (0-based): ``min_hits`` matches, or with
+    ``early_output`` any track seen within the sequence's first ``min_hits`` steps."""
+    ok = np.asarray(hits) >= min_hits
+    if early_output:
+        ok |= step < np.asarray(min_hits)
+    return ok
+
+
+def dies(misses, max_age) -> np.ndarray:
+    """Which tracks die: ``max_age`` consecutive steps without a match."""
+    return np.asarray(misses) >= max_age

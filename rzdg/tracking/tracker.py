@@ -23,7 +23,7 @@ from scipy.spatial.distance import cdist
 from rzdg.tracking.association import assign, cost_matrix, gate_to_cost
 from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.config import ClassTrackerConfig
-from rzdg.tracking.lifecycle import LifeCycle
+from rzdg.tracking.lifecycle import LifeCycle, confirms, dies
 from rzdg.tracking.motion import KFParams
 from rzdg.tracking.preprocess import suppress_duplicates
 
@@ -40,6 +40,12 @@ class Tracklet:
 
     def __len__(self):
         return len(self.det_ids)
+
+
+# columns of the track table (one row per live track, in the filter's row order)
+ID, CLS, HITS, MISSES, CONFIRMED = range(5)
+# columns of the per-class rules table (one row per class, in order of first sight)
+GATE, GATE_PER_M, MIN_HITS, MAX_AGE, GROUP = range(5)
 
 
 def _centre_distances(boxes_a, boxes_b) -> np.ndarray:
@@ -101,10 +107,9 @@ class RZDGTracker:
         """Forget all tracks (call between scenes)."""
         self._ids = _Counter()
         self._kf = BatchedCVKF(self.kf_params)
-        # per track (row of the filter): id, class index, hits, misses, confirmed
-        self._meta = np.zeros((0, 5), dtype=np.int64)
+        self._meta = np.zeros((0, 5), dtype=np.int64)   # the track table (ID ... CONFIRMED)
         self._names, self._index = [], {}      # classes seen, in order of first sight
-        self._rules = np.zeros((0, 5))          # per class: gate, gate/m, min_hits, max_age, group
+        self._rules = np.zeros((0, 5))          # the rules table (GATE ... GROUP)
         self._groups = []                       # (metric, matcher) of each association group
         self._log = ([], [], [], [])           # track id, step, det id, score per observation
         self._finished = []                     # ids of confirmed tracks that died
@@ -137,9 +142,9 @@ class RZDGTracker:
         dets, rows = [], []
         for g, (metric, matcher) in enumerate(self._groups):
             d_sel, t_sel = (slice(None), slice(None)) if len(self._groups) == 1 else (
-                np.flatnonzero(self._rules[det_cls, 4] == g),
-                np.flatnonzero(self._rules[meta[:, 1], 4] == g))
-            d_cls, t_cls = det_cls[d_sel], meta[t_sel, 1]
+                np.flatnonzero(self._rules[det_cls, GROUP] == g),
+                np.flatnonzero(self._rules[meta[:, CLS], GROUP] == g))
+            d_cls, t_cls = det_cls[d_sel], meta[t_sel, CLS]
             if not len(d_cls) or not len(t_cls):
                 continue
             d_box, t_box, d_rng = boxes[d_sel], kf.boxes()[t_sel], ranges[d_sel]
@@ -153,7 +158,7 @@ class RZDGTracker:
                     trk_var = kf.var[t_sel, :3]
                 cost = cost_matrix(metric, d_box, t_box, det_var, trk_var)
             rule = self._rules[d_cls]
-            gate = rule[:, 0] + rule[:, 1] * d_rng
+            gate = rule[:, GATE] + rule[:, GATE_PER_M] * d_rng
             allowed = (cost <= gate[:, None]) & (d_cls[:, None] == t_cls[None, :])
             r, c = assign(cost, allowed, matcher)
             dets.append(np.arange(len(boxes))[d_sel][r])
@@ -192,13 +197,42 @@ class RZDGTracker:
         (default 1), ``det_ids`` the caller's ids (default 0..N-1), ``ranges`` (N,) metres from
         the sensor (default 0), ``ego_motion`` the 4x4 rigid transform from the previous step's
         frame to this one's (used with ``ego_motion_compensation``).  Returns each detection's
-        track id, -1 below ``score_thr`` or suppressed as a duplicate."""
+        track id, -1 below ``score_thr`` or suppressed as a duplicate.
+
+        The stages, in order: preprocess (score threshold, per-class NMS), predict (and
+        compensate the ego motion), associate, update, birth, confirm, record, retire."""
         boxes = np.asarray(boxes, dtype=np.float64).reshape(-1, 7)
         n = len(boxes)
         classes = np.asarray(classes, dtype=object).reshape(n)
         scores = np.ones(n) if scores is None else np.asarray(scores, np.float64).reshape(n)
         det_ids = np.arange(n) if det_ids is None else np.asarray(det_ids).reshape(n)
         ranges = np.zeros(n) if ranges is None else np.asarray(ranges, np.float64).reshape(n)
+        dt = self._elapsed(timestamp)
+        out = np.full(n, -1, dtype=np.int64)
+        keep = self._preprocess(boxes, classes, scores)
+        step = self._step
+        self._step += 1
+        self._predict(dt, step, ego_motion)
+        if not len(keep) and not len(self._meta):
+            return out
+        boxes, scores, det_ids, ranges = boxes[keep], scores[keep], det_ids[keep], ranges[keep]
+        det_cls = np.array([self._class_index(c) for c in classes[keep].tolist()],
+                           dtype=np.int64)
+        if len(keep) and len(self._meta):
+            m_det, m_row = self._associate(boxes, det_cls, ranges)
+        else:
+            m_det = m_row = np.zeros(0, np.int64)
+        self._update(m_det, m_row, boxes, ranges)
+        m_det, m_row = self._birth(m_det, m_row, boxes, det_cls)
+        self._confirm(m_row, step)
+        ids = self._meta[m_row, ID]
+        out[keep[m_det]] = ids
+        self._record(ids, step, det_ids[m_det], scores[m_det])
+        self._retire()
+        return out
+
+    def _elapsed(self, timestamp) -> float:
+        """Time since the previous step: seconds with ``use_timestamps``, else one step."""
         dt = 1.0
         if self.use_timestamps and timestamp is not None:
             if self._last_time is not None:
@@ -207,74 +241,77 @@ class RZDGTracker:
                     raise ValueError(f'timestamps must increase: {timestamp} after '
                                      f'{self._last_time}')
             self._last_time = float(timestamp)
-        out = np.full(n, -1, dtype=np.int64)
-        keep = self._preprocess(boxes, classes, scores)
-        step, kf, meta = self._step, self._kf, self._meta
-        self._step += 1
-        if len(meta):
-            kf.predict(dt)
+        return dt
+
+    def _predict(self, dt: float, step: int, ego_motion):
+        """Every live track predicted by ``dt``, then carried into this step's frame."""
+        if len(self._meta):
+            self._kf.predict(dt)
         if self.ego_motion_compensation and step > 0:
             self._compensate_ego_motion(ego_motion)
-        if not len(keep) and not len(meta):
-            return out
-        boxes, scores, det_ids, ranges = boxes[keep], scores[keep], det_ids[keep], ranges[keep]
-        det_cls = np.array([self._class_index(c) for c in classes[keep].tolist()],
-                           dtype=np.int64)
-        if len(keep) and len(meta):
-            m_det, m_row = self._associate(boxes, det_cls, ranges)
-        else:
-            m_det = m_row = np.zeros(0, np.int64)
-        rules = self._rules
+
+    def _update(self, m_det, m_row, boxes, ranges):
+        """Matched tracks take their detection; hits and misses counted."""
+        meta = self._meta
         if len(m_row):
-            kf.update(m_row, boxes[m_det], ranges[m_det])
+            self._kf.update(m_row, boxes[m_det], ranges[m_det])
         missed = np.ones(len(meta), dtype=bool)
         missed[m_row] = False
-        meta[m_row, 2] += 1
-        meta[m_row, 3] = 0
-        meta[missed, 3] += 1
-        # born: every unmatched detection, ids in class-name order, then detection order
-        free = np.ones(len(keep), dtype=bool)
+        meta[m_row, HITS] += 1
+        meta[m_row, MISSES] = 0
+        meta[missed, MISSES] += 1
+
+    def _birth(self, m_det, m_row, boxes, det_cls):
+        """A track from every unmatched detection, ids in class-name order, then detection
+        order; returns the (detection, track row) pairs with the newborn added."""
+        free = np.ones(len(boxes), dtype=bool)
         free[m_det] = False
         born = np.flatnonzero(free)
-        if len(born):
-            names = self._names
-            born = np.array(sorted(born.tolist(), key=lambda d: (names[det_cls[d]], d)))
-            first = self._ids.value + 1
-            self._ids.value += len(born)
-            new = np.zeros((len(born), 5), dtype=np.int64)
-            new[:, 0] = np.arange(first, first + len(born))
-            new[:, 1] = det_cls[born]
-            new[:, 2] = 1
-            self._id_cls.extend(new[:, 1].tolist())
-            kf.add(boxes[born])
-            meta = np.concatenate([meta, new])
-            m_row = np.concatenate([m_row, np.arange(len(meta) - len(born), len(meta))])
-            m_det = np.concatenate([m_det, born])
-        # confirmed after min_hits matches, or (early_output) when seen in the first min_hits
-        min_hits = rules[meta[m_row, 1], 2]
-        ok = meta[m_row, 2] >= min_hits
-        if self.early_output:
-            ok |= step < min_hits
-        meta[m_row, 4] |= ok
-        ids = meta[m_row, 0]
-        out[keep[m_det]] = ids
+        if not len(born):
+            return m_det, m_row
+        names = self._names
+        born = np.array(sorted(born.tolist(), key=lambda d: (names[det_cls[d]], d)))
+        first = self._ids.value + 1
+        self._ids.value += len(born)
+        new = np.zeros((len(born), 5), dtype=np.int64)
+        new[:, ID] = np.arange(first, first + len(born))
+        new[:, CLS] = det_cls[born]
+        new[:, HITS] = 1
+        self._id_cls.extend(new[:, CLS].tolist())
+        self._kf.add(boxes[born])
+        self._meta = np.concatenate([self._meta, new])
+        rows = np.arange(len(self._meta) - len(born), len(self._meta))
+        return np.concatenate([m_det, born]), np.concatenate([m_row, rows])
+
+    def _confirm(self, m_row, step: int):
+        """The life cycle's confirmation rule on the tracks matched (or born) this step."""
+        meta = self._meta
+        ok = confirms(meta[m_row, HITS], self._rules[meta[m_row, CLS], MIN_HITS], step,
+                      self.early_output)
+        meta[m_row, CONFIRMED] |= ok
+
+    def _record(self, ids, step: int, det_ids, scores):
+        """Each matched track's observation, for its tracklet."""
         log = self._log
         log[0].extend(ids.tolist())
         log[1].extend([step] * len(ids))
-        log[2].extend(det_ids[m_det].tolist())
-        log[3].extend(scores[m_det].tolist())
-        dead = meta[:, 3] >= rules[meta[:, 1], 3]
+        log[2].extend(det_ids.tolist())
+        log[3].extend(scores.tolist())
+
+    def _retire(self):
+        """The life cycle's death rule: dead tracks leave the filter; confirmed ones are kept
+        for :meth:`finish`."""
+        meta = self._meta
+        dead = dies(meta[:, MISSES], self._rules[meta[:, CLS], MAX_AGE])
         if dead.any():
-            self._finished += meta[dead & (meta[:, 4] > 0), 0].tolist()
-            kf.keep(~dead)
-            meta = meta[~dead]
-        self._meta = meta
-        return out
+            self._finished += meta[dead & (meta[:, CONFIRMED] > 0), ID].tolist()
+            self._kf.keep(~dead)
+            self._meta = meta[~dead]
 
     def finish(self) -> list[Tracklet]:
         """End the sequence: every confirmed track, dead or alive, as a tracklet (by id)."""
-        confirmed = np.array(sorted(self._finished + self._meta[self._meta[:, 4] > 0, 0]
-                                    .tolist()), dtype=np.int64)
+        live = self._meta[self._meta[:, CONFIRMED] > 0, ID]
+        confirmed = np.array(sorted(self._finished + live.tolist()), dtype=np.int64)
         if not len(confirmed):
             return []
         tid = np.array(self._log[0], dtype=np.int64)
