@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 
 from rzdg.datasets.readers import CLASSES, IGNORE_CLASS, RZDGRoot, kitti_difficulty
+from rzdg.structures.boxes import label_to_camera_box
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes, to_homogeneous
 
 CAM_KEY = 'CAM0'
@@ -17,8 +18,7 @@ INFO_VERSION = '1.1'
 
 def _camera_box(obj) -> list:
     """mmdet3d CameraInstance3DBoxes order: x y z (bottom centre) l h w ry."""
-    h, w, l = obj.dims_hwl
-    return [*map(float, obj.location_rect), float(l), float(h), float(w), float(obj.rotation_y)]
+    return label_to_camera_box(obj.location_rect, obj.dims_hwl, obj.rotation_y).tolist()
 
 
 def build_frame_info(root: RZDGRoot, frame_id: str, with_labels: bool = True,

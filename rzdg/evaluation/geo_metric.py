@@ -19,6 +19,7 @@ from mmengine.logging import MMLogger
 
 from rzdg.datasets.readers import RZDGRoot
 from rzdg.evaluation.predictions import result_object
+from rzdg.structures.boxes import camera_box_to_label
 from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
 from rzdg.utils.safe_pickle import load_info
 
@@ -108,7 +109,7 @@ class RZDGGeoMetric(BaseMetric):
             non_finite += valid['num_non_finite']
             keep = valid['scores'] >= self.score_thr
             detections[info['frame_id']] = [
-                result_object(classes[int(label)], box[0:3], box[[4, 5, 3]], box[6], score)
+                result_object(classes[int(label)], *camera_box_to_label(box), score)
                 for box, score, label in zip(valid['box3d_camera'][keep],
                                              valid['scores'][keep], valid['label_preds'][keep])]
         return detections, non_finite

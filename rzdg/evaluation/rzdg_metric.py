@@ -23,6 +23,7 @@ from mmdet3d.registry import METRICS
 from rzdg.evaluation.kitti_cpu import DONT_CARE, get_protocol, kitti_eval_cpu
 from rzdg.evaluation.predictions import result_object, write_prediction_files
 from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
+from rzdg.structures.boxes import camera_dims_to_label
 from rzdg.structures.frames import wrap_angle_rad
 from rzdg.utils.safe_pickle import load_info
 
@@ -210,9 +211,9 @@ class RZDGKittiMetric(KittiMetric):
                     name = self.protocol.classes[self.protocol.class_index(name)].name
                 except ValueError:
                     pass   # a class the protocol does not score keeps the dataset's spelling
-                dims_lhw = np.asarray(anno['dimensions'][i], dtype=np.float64)
                 objects.append(result_object(
-                    name, anno['location'][i], dims_lhw[[1, 2, 0]], anno['rotation_y'][i],
+                    name, anno['location'][i], camera_dims_to_label(anno['dimensions'][i]),
+                    anno['rotation_y'][i],
                     anno['score'][i], alpha=float(wrap_angle_rad(anno['alpha'][i])),
                     bbox2d=anno['bbox'][i]))
             frames[self.frame_id(self.data_infos[sample_idx])] = objects
