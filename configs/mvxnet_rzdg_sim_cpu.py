@@ -35,7 +35,11 @@ test_dataloader = val_dataloader
 max_iters = 1500
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters,
                  val_interval=500)
-optim_wrapper = dict(optimizer=dict(lr=3e-4))
+optim_wrapper = dict(type='FiniteOptimWrapper', optimizer=dict(lr=3e-4))
+# the seed-2026 benchmark's loss turned NaN at iteration 761-780 of 831 (lr 5e-6) and every
+# weight with it: a non-finite update is skipped and its BN statistics restored, and the
+# batch's samples are logged (rzdg/engine/finite_step.py)
+custom_hooks = [*_base_.custom_hooks, dict(type='FiniteStepHook')]
 param_scheduler = [
     dict(type='LinearLR', start_factor=0.1, by_epoch=False, begin=0, end=100),
     dict(type='CosineAnnealingLR', begin=0, T_max=max_iters, end=max_iters, by_epoch=False,

@@ -9,15 +9,24 @@ import time  # noqa: E402
 import pytest  # noqa: E402
 
 _SESSION_START = {}
+_MEASURED = {}       # test id -> what an overfit test measured (record_property 'rzdg_measured')
 
 
 def pytest_sessionstart(session):
     _SESSION_START['t'] = time.time()
 
 
+def pytest_runtest_logreport(report):
+    if report.when == 'call':
+        for name, value in report.user_properties:
+            if name == 'rzdg_measured':
+                _MEASURED[report.nodeid] = value
+
+
 def pytest_sessionfinish(session, exitstatus):
-    """``RZDG_RECORD_SUITE=JSON`` (``make test RECORD=1``): the suite's wall time and counts go
-    into that JSON (rzdg/utils/suite_record.py), written by the controller, not the workers."""
+    """``RZDG_RECORD_SUITE=JSON`` (``make test RECORD=1``): the suite's wall time, counts and the
+    overfit tests' measurements go into that JSON (rzdg/utils/suite_record.py), written by the
+    controller, not the workers (xdist hands each report's user_properties to it)."""
     out = os.environ.get('RZDG_RECORD_SUITE')
     if not out or hasattr(session.config, 'workerinput') or 't' not in _SESSION_START:
         return
@@ -26,7 +35,8 @@ def pytest_sessionfinish(session, exitstatus):
     counts = {k: len(stats.get(k, [])) for k in ('passed', 'failed', 'error', 'skipped')}
     record_duration(out, 'make_test', time.time() - _SESSION_START['t'],
                     repo=Path(__file__).resolve().parents[1], exit_status=int(exitstatus),
-                    workers=session.config.getoption('numprocesses', None), **counts)
+                    workers=session.config.getoption('numprocesses', None),
+                    measured=dict(sorted(_MEASURED.items())), **counts)
 
 
 @pytest.fixture(autouse=True)

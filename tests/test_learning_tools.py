@@ -223,3 +223,19 @@ def test_budget_events_read_the_fitted_length_and_the_hard_stop(tmp_path):
     assert lb.budget_events(tmp_path)['hard_stop'] is True
     log.write_text('no budget lines\n')
     assert lb.budget_events(tmp_path) == {'fitted_iterations': None, 'hard_stop': False}
+
+
+def test_divergence_names_the_first_non_finite_loss_and_the_last_validation_before(tmp_path):
+    run = tmp_path / 'train' / '20260101_000000' / 'vis_data'
+    run.mkdir(parents=True)
+    records = [{'iter': 20, 'loss': 2.0}, {'iter': 40, 'loss': 1.5},
+               {'RZDG/road_beacon_3D_AP40_moderate': 2.8, 'RZDG/road_beacon_3D_AP11_easy': 1.0,
+                'step': 0}, {'iter': 60, 'loss': 1.2}, {'iter': 80, 'loss': float('nan')},
+               {'iter': 100, 'loss': float('nan')}]
+    (run / 'scalars.json').write_text('\n'.join(json.dumps(r) for r in records))
+    curve = lb.read_curve(tmp_path / 'train')
+    out = lb.divergence(curve)
+    assert out['first_non_finite_loss_iter'] == 80 and out['last_finite_loss_iter'] == 60
+    assert out['last_val_before'] == {'iter': 40, 'RZDG/road_beacon_3D_AP40_moderate': 2.8}
+    finite = dict(curve, train=[r for r in curve['train'] if r['loss'] == r['loss']])
+    assert lb.divergence(finite) is None

@@ -39,7 +39,11 @@ def pointpillars_run(overfit_root, tmp_path_factory):
 
 
 @pytest.mark.parametrize('cls', sorted(MIN_MATCHED))
-def test_pointpillars_reproduces_its_labels(pointpillars_run, cls):
+def test_pointpillars_reproduces_its_labels(pointpillars_run, cls, record_property):
     metrics, matched = pointpillars_run
+    record_property('rzdg_measured', {  # plain floats: xdist hands them to the controller
+        'matched_iou3d_0_5': round(float(matched[cls]), 4),
+        'AP3D_AP40_moderate': round(float(metrics[f'RZDG/{cls}_3D_AP40_moderate']), 2),
+        'train_s': round(float(metrics['train_s']), 1)})
     assert matched[cls] >= MIN_MATCHED[cls], (cls, matched, {
         k: v for k, v in metrics.items() if '3D_AP40_moderate' in k or k == 'train_s'})

@@ -11,8 +11,12 @@ pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"`
 # SegFormer-B0 at 320x180, 200 iterations, lr 6e-4 dropped 10x at 75 %, seed 0: mIoU 92.6 on the
 # two frames (barrier IoU 90.6); 300 iterations at a constant rate gave 92.4 (barrier 90.2)
 @pytest.mark.parametrize('model,iters,lr', [('segformer', 200, 6e-4)])
-def test_segmenter_reproduces_its_masks(model, iters, lr, overfit_root, tmp_path):
+def test_segmenter_reproduces_its_masks(model, iters, lr, overfit_root, tmp_path,
+                                       record_property):
     seg_overfit_frames(overfit_root)
     metrics = run_overfit(f'configs/{model}_rzdg_sim_cpu.py', overfit_root, tmp_path, iters,
                           reduce=small_segmenter((320, 180)), lr=lr, decay_at=0.75)
+    record_property('rzdg_measured', {k: round(float(metrics[k]), 2) for k in
+                                      ('mIoU', 'IoU.road_beacon', 'IoU.barrier', 'train_s')
+                                      if k in metrics})
     assert metrics['mIoU'] >= 80, metrics

@@ -7,6 +7,7 @@ at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=smoke_depth pytest tests/test_overfit_smoke.py    # must fail
 """
+import json
 import os
 
 import pytest
@@ -51,10 +52,11 @@ def smoke_run(overfit_root, tmp_path_factory):
             detections_per_gt(overfit_root, pred, min_score=MIN_SCORE))
 
 
-def test_smoke_reproduces_its_labels(smoke_run):
+def test_smoke_reproduces_its_labels(smoke_run, record_property):
     metrics, matched, per_gt = smoke_run
     apbev = {c: metrics[f'RZDG/{c}_BEV_AP40_moderate'] for c in CLASSES}
     summary = dict(apbev=apbev, matched=matched, per_gt=per_gt, train_s=metrics['train_s'])
+    record_property('rzdg_measured', json.loads(json.dumps(summary, default=float)))
     assert (all(apbev[c] >= MIN_APBEV for c in CLASSES)
             or all(matched[c] >= MIN_MATCHED for c in CLASSES)), summary
     assert all(per_gt[c] <= MAX_DETS_PER_GT for c in CLASSES), summary

@@ -126,7 +126,16 @@ def train_and_test(model: str, data: Path, args) -> dict:
                           iterations=lb.checkpoint_iterations(trained))
     result['budget'] = lb.budget_events(work / 'train')
     preds = work / 'test' / 'predictions'
-    if spec['kind'] == 'seg':
+    diverged = lb.divergence(curve)
+    if diverged is not None:
+        # NaN weights detect nothing: no AP or geo row is a result of this run (its ms per
+        # frame still is); the last validation before the divergence is kept for the record
+        print(f"[{model}] the training loss became non-finite at iteration "
+              f"{diverged['first_non_finite_loss_iter']}: no metrics reported", flush=True)
+        result = {k: v for k, v in result.items() if not k.startswith(('AP', 'mIoU', 'mAcc',
+                                                                        'aAcc', 'per_class'))}
+        result.update(status='diverged', diverged=diverged)
+    elif spec['kind'] == 'seg':
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)
     else:
         result['geo'] = lb.geo_rows(data, preds)

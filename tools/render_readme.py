@@ -40,6 +40,8 @@ BLOCKS = {
     'noise-validation-table': ('noise_validation_pointpillars_seed7.json',
                                readme_tables.noise_validation_table),
     'geo-speed-table': ('geo_speed.json', readme_tables.geo_speed_table),
+    'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
+    'suite-times': ('suite_times.json', readme_tables.suite_times_table),
 }
 MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
 

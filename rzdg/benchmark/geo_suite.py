@@ -88,6 +88,9 @@ ROW_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m')
 # the heading stays put; its objects' errors by the heading change over their tracklets
 SPAN_PIPELINE = 'paper_wa'
 SPAN_BINS_DEG = (0.0, 1.0, 3.0, 6.0, 180.0)
+# only where the recorded headings are the true ones to within this (exact and RTK poses): 2 deg
+# white noise would make every tracklet's span noise
+SPAN_MAX_HEADING_NOISE_DEG = 0.1
 
 
 @dataclass
@@ -203,9 +206,13 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
             if cond.bar_pipeline in run.pipelines:
                 bar = dict(pipeline=cond.bar_pipeline, f1=BAR_F1,
                            met=summary[cond.bar_pipeline]['f1_min'] >= BAR_F1)
+            spans = span_summary(per_seed[condition]) \
+                if cond.sim.get('heading_noise_deg', 0.0) <= SPAN_MAX_HEADING_NOISE_DEG else None
+            for rows in per_seed[condition].values():     # the pairs stay out of geo.json
+                rows.get(SPAN_PIPELINE, {}).pop('heading_spans', None)
             out[condition] = dict(what=cond.what, sim=cond.sim, paper_f1=cond.paper_f1,
                                   summary=summary, bar=bar, per_seed=per_seed[condition],
-                                  wa_heading_spans=span_summary(per_seed[condition]))
+                                  wa_heading_spans=spans)
     check_rows = check_case_rows(CHECK, run.pipelines)
     return dict(seeds=list(run.seeds), drives=dict(scenes=run.scenes, frames=run.frames),
                 sensors=SENSORS, pipelines={n: dict(config=PIPELINES[n][0].name,
@@ -220,7 +227,9 @@ def check_case_rows(case: dict, pipelines) -> dict:
     with tempfile.TemporaryDirectory(prefix='rzdg_geo_check_') as tmp:
         root = make_drives(Path(tmp) / 'check', case['condition'], case['seed'],
                            case['scenes'], case['frames'])
-        return score_drives(root, tuple(pipelines))
+        rows = score_drives(root, tuple(pipelines))
+    rows.get(SPAN_PIPELINE, {}).pop('heading_spans', None)
+    return rows
 
 
 def rerun_check(recorded: dict) -> dict:

@@ -107,6 +107,22 @@ def read_curve(train_dir: Path) -> dict:
     return {'train': train, 'val': val, 'scalars': str(runs[-1])}
 
 
+def divergence(curve: dict) -> dict | None:
+    """Where the training loss of :func:`read_curve` first became non-finite (NaN / inf):
+    that logged iteration, the last logged one before it, and the last validation before it;
+    None when every logged loss is finite. A diverged run's weights are not a result."""
+    import math
+    train = curve['train']
+    bad = next((k for k, r in enumerate(train) if not math.isfinite(float(r['loss']))), None)
+    if bad is None:
+        return None
+    last_ok = train[bad - 1]['iter'] if bad else 0
+    val = [{k: x for k, x in v.items() if k == 'iter' or 'AP40_moderate' in k or k == 'mIoU'}
+           for v in curve['val'] if v['iter'] <= last_ok]
+    return {'first_non_finite_loss_iter': train[bad]['iter'], 'last_finite_loss_iter': last_ok,
+            'last_val_before': val[-1] if val else None}
+
+
 def budget_events(train_dir: Path) -> dict:
     """What TrainBudgetHook did in the newest run's log: the iteration count it last fitted the
     schedule to (None: the schedule fitted as planned) and whether its hard stop fired."""

@@ -55,7 +55,9 @@ def table_ii(models: dict) -> str:
         cells = [_ap(v) for v in values]
         if metric == 'AP3D' and values[1] is not None:
             cells[1] = f'**{cells[1]}**'
-        out.append([_label(model, f'{cls} {metric}', several), *cells, f'{paper:.2f}'])
+        label = _label(model, f'{cls} {metric}', several)
+        status = models[model].get('status')
+        out.append([f'{label} ({status})' if status else label, *cells, f'{paper:.2f}'])
     return markdown_table(TABLE_II_HEADER, out)
 
 
@@ -245,13 +247,31 @@ def suite_times_table(record: dict) -> str:
                      entry['machine'], entry['date'][:10]])
     if not rows:
         raise ValueError('suite_times.json has neither make_setup nor make_test')
-    return markdown_table(('command', 'wall time', 'result', 'commit', 'machine', 'date'), rows)
+    table = markdown_table(('command', 'wall time', 'result', 'commit', 'machine', 'date'), rows)
+    measured = (record.get('make_test') or {}).get('measured')
+    if not measured:
+        return table
+    found = [[f'`{test}`', _flat(values)] for test, values in measured.items()]
+    return table + '\n\n' + markdown_table(('overfit test (that `make test`)', 'measured'), found)
+
+
+def _flat(values, prefix: str = '') -> str:
+    """``{'a': {'b': 0.91}, 'train_s': 142.0}`` as ``a.b 0.91, train_s 142.0``."""
+    parts = []
+    for key, value in values.items():
+        if isinstance(value, dict):
+            parts.append(_flat(value, f'{prefix}{key}.'))
+        else:
+            text = f'{value:.4g}' if isinstance(value, float) else str(value)
+            parts.append(f'{prefix}{key} {text}')
+    return ', '.join(parts)
 
 
 def geo_wa_span_table(suite: dict) -> str:
     """geo.json's ``wa_heading_spans``: the paper's WA objects of every seed by the heading
     change over their tracklet, per condition: objects, median error, share beyond 1 m."""
     conditions = [c for c, cond in suite['conditions'].items() if cond.get('wa_heading_spans')]
+    # (recorded only where the headings are exact or RTK-grade: geo_suite.SPAN_MAX_HEADING_NOISE_DEG)
     if not conditions:
         raise ValueError('geo.json has no wa_heading_spans (re-run tools/benchmark_geo.py --suite)')
     bins = suite['conditions'][conditions[0]]['wa_heading_spans']
