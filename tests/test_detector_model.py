@@ -13,6 +13,7 @@ import pytest
 from rzdg.datasets.readers import RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.evaluation.detection_errors import FrameBoxes, detection_error_report
+from rzdg.geo.config import load_geoloc_config
 from rzdg.geo.pipeline import load_scene, run_geoloc
 from rzdg.sim.detector_model import (DetectorErrorModel, draw_from_histogram,
                                      simulate_scene_detections)
@@ -153,11 +154,22 @@ def test_misses_persist_per_object_and_keep_the_recall(dataset, tmp_path):
 def test_repeating_phantoms_become_persistent_false_objects(dataset, tmp_path):
     root, _ = dataset
     base = _base_report()
-    once = _run(root, _write(tmp_path, _edit(base, fp_per_frame=2.0, fp_repeat=0.0), 'a.json'))
-    stay = _run(root, _write(tmp_path, _edit(base, fp_per_frame=2.0, fp_repeat=1.0), 'b.json'))
-    gt = run_geoloc(root, split='val', progress=False)
-    # single-frame phantoms rarely chain into a track (neighbours inside the tracker's gate)
-    assert stay['fp'] >= 20 and stay['fp'] >= 3 * once['fp']
+    # every track published (no confidence filter): what the preset's repeats do to the
+    # tracker, whatever weights the confidence filter of the day has
+    unfiltered = load_geoloc_config()
+    unfiltered['confidence']['min_confidence'] = None
+    once = _run(root, _write(tmp_path, _edit(base, fp_per_frame=2.0, fp_repeat=0.0), 'a.json'),
+                config=unfiltered)
+    stay = _run(root, _write(tmp_path, _edit(base, fp_per_frame=2.0, fp_repeat=1.0), 'b.json'),
+                config=unfiltered)
+    gt = run_geoloc(root, split='val', progress=False, config=unfiltered)
+    # single-frame phantoms rarely chain into a lasting track (neighbours inside the tracker's
+    # gate make a few two- or three-hit ones), repeating ones always do
+    def persistent(run):
+        return sum(o['matched_gt_id'] is None and o['num_observations'] >= 4
+                   for o in run['objects'])
+    assert persistent(stay) >= 20 and persistent(stay) >= 3 * persistent(once), (
+        persistent(stay), persistent(once), stay['fp'], once['fp'])
     # real objects stay found, but not all: a phantom fixed inside the tracker's gate of a real
     # object joins its track and pulls its fused position (2 of the 50 here, seed 11)
     assert stay['tp'] >= 0.95 * gt['tp']
