@@ -20,7 +20,7 @@ from tqdm import tqdm
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES  # noqa: E402
+from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES, mask_px_per_object  # noqa: E402
 from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot  # noqa: E402
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
@@ -122,7 +122,7 @@ def paper_comparison(stats) -> str:
         rows = [('this', ours)] + [(name, figs[cls]) for name, figs in PAPER_FIGURES.items()]
         for name, row in rows:
             cells = [row.get('objects_per_frame'), row.get('mask_px_per_frame'),
-                     _px_per_object(row)]
+                     mask_px_per_object(row)]
             lines.append(f'{cls:14s}{name:14s}' + ''.join(
                 f'{"-" if v is None else f"{v:,.0f}" if v >= 100 else f"{v:.2f}":>{w}s}'
                 for v, w in zip(cells, (14, 15, 11))))
@@ -132,17 +132,9 @@ def paper_comparison(stats) -> str:
     return '\n'.join(lines)
 
 
-def _px_per_object(row):
-    """Mask pixels per object: measured, or per frame over objects per frame (paper figures)."""
-    value = row.get('mask_px_per_object')
-    if value is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
-        value = row['mask_px_per_frame'] / row['objects_per_frame']
-    return value
-
-
 def _px_ratio(stats):
     """Barrier over road-beacon mask pixels per object, rounded; None without masks."""
-    barrier, beacon = (_px_per_object(stats.get(c, {})) for c in ('barrier', 'road_beacon'))
+    barrier, beacon = (mask_px_per_object(stats.get(c, {})) for c in ('barrier', 'road_beacon'))
     return None if barrier is None or not beacon else round(barrier / beacon, 2)
 
 

@@ -116,9 +116,9 @@ def make_drives(root: Path, condition: str, seed: int, scenes: int, frames: int,
     return root
 
 
-def score_drives(root: Path, pipelines=tuple(PIPELINES)) -> dict:
-    """Per pipeline, P / R / F1 @ 1 m (and per class F1) of the GT boxes of ``root``; for
-    SPAN_PIPELINE also its objects' (heading span, error) pairs (:func:`heading_spans`)."""
+def score_drives(root: Path, pipelines=tuple(PIPELINES), spans: bool = False) -> dict:
+    """Per pipeline, P / R / F1 @ 1 m (and per class F1) of the GT boxes of ``root``; with
+    ``spans``, SPAN_PIPELINE's objects' (heading span, error) pairs (:func:`heading_spans`)."""
     from rzdg.geo.pipeline import geolocalize_split
     rows = {}
     for name in pipelines:
@@ -127,7 +127,7 @@ def score_drives(root: Path, pipelines=tuple(PIPELINES)) -> dict:
         r = run.results
         rows[name] = {**{k: _rounded(r[k]) for k in ROW_KEYS},
                       'per_class_f1': {c: _rounded(m['f1']) for c, m in r['per_class'].items()}}
-        if name == SPAN_PIPELINE:
+        if spans and name == SPAN_PIPELINE:
             rows[name]['heading_spans'] = heading_spans(root, run)
     return rows
 
@@ -140,11 +140,15 @@ def heading_spans(root: Path, run) -> list:
     from rzdg.geo.metrics import pairwise_haversine_m
     data = RZDGRoot(root)
     scenes = data.scenes()
+    yaws = {}        # per scene: frame id -> index, unwrapped headings (each pose read once)
     out = []
     for p in run.predictions:
-        frames = scenes[p.scene].frame_ids
-        span = frames[frames.index(p.first_frame):frames.index(p.last_frame) + 1]
-        yaw = np.unwrap(np.radians([data.pose(f).yaw_deg for f in span]))
+        if p.scene not in yaws:
+            frames = scenes[p.scene].frame_ids
+            yaws[p.scene] = ({f: k for k, f in enumerate(frames)}, np.unwrap(np.radians(
+                [data.pose(f).yaw_deg for f in frames])))
+        index, unwrapped = yaws[p.scene]
+        yaw = unwrapped[index[p.first_frame]:index[p.last_frame] + 1]
         gts = [g for g in run.ground_truth.get(p.scene) or () if g.cls == p.cls]
         error = float(pairwise_haversine_m(
             np.array([p.lat_deg]), np.array([p.lon_deg]), np.array([g.lat_deg for g in gts]),
@@ -152,6 +156,12 @@ def heading_spans(root: Path, run) -> list:
         out.append([round(float(np.degrees(yaw.max() - yaw.min())), 3),
                     None if error is None else round(error, 3)])
     return out
+
+
+def _spans_kept(condition: str) -> bool:
+    """Whether the condition's recorded headings are true enough for heading spans."""
+    noise = CONDITIONS[condition].sim.get('heading_noise_deg', 0.0)
+    return noise <= SPAN_MAX_HEADING_NOISE_DEG
 
 
 def span_summary(per_seed: dict) -> list:
@@ -195,7 +205,8 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
                                     disable=not run.progress):
             root = make_drives(Path(tmp) / f'{condition}_{seed}', condition, seed, run.scenes,
                                run.frames, run.workers)
-            per_seed[condition][str(seed)] = score_drives(root, run.pipelines)
+            per_seed[condition][str(seed)] = score_drives(root, run.pipelines,
+                                                          spans=_spans_kept(condition))
         for condition in run.conditions:
             cond = CONDITIONS[condition]
             summary = {}
@@ -206,8 +217,7 @@ def run_suite(run: SuiteRun, workdir: Path | None = None) -> dict:
             if cond.bar_pipeline in run.pipelines:
                 bar = dict(pipeline=cond.bar_pipeline, f1=BAR_F1,
                            met=summary[cond.bar_pipeline]['f1_min'] >= BAR_F1)
-            spans = span_summary(per_seed[condition]) \
-                if cond.sim.get('heading_noise_deg', 0.0) <= SPAN_MAX_HEADING_NOISE_DEG else None
+            spans = span_summary(per_seed[condition]) if _spans_kept(condition) else None
             for rows in per_seed[condition].values():     # the pairs stay out of geo.json
                 rows.get(SPAN_PIPELINE, {}).pop('heading_spans', None)
             out[condition] = dict(what=cond.what, sim=cond.sim, paper_f1=cond.paper_f1,
@@ -227,9 +237,7 @@ def check_case_rows(case: dict, pipelines) -> dict:
     with tempfile.TemporaryDirectory(prefix='rzdg_geo_check_') as tmp:
         root = make_drives(Path(tmp) / 'check', case['condition'], case['seed'],
                            case['scenes'], case['frames'])
-        rows = score_drives(root, tuple(pipelines))
-    rows.get(SPAN_PIPELINE, {}).pop('heading_spans', None)
-    return rows
+        return score_drives(root, tuple(pipelines))
 
 
 def rerun_check(recorded: dict) -> dict:

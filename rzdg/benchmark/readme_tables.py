@@ -122,21 +122,13 @@ def _kilo(value: float) -> str:
     return f'{value / 1000:.1f} K'
 
 
-def _per_object(row: dict):
-    if row.get('mask_px_per_object') is not None:
-        return row['mask_px_per_object']
-    if row.get('mask_px_per_frame') and row.get('objects_per_frame'):
-        return row['mask_px_per_frame'] / row['objects_per_frame']
-    return None
-
-
 def sim_stats_table(record: dict) -> str:
     """tools/dataset_stats.py's JSON: objects and mask pixels per frame and object, the face-on
     share and the median LiDAR points at 10-20 m per class, beside the paper's real data."""
     stats, beams = record['stats'], record['sim_config']['lidar_beams']
     beacon, barrier = stats['road_beacon'], stats['barrier']
     real, carla = report.PAPER_DATA['real'], report.PAPER_DATA['sim (CARLA)']
-    paper_px = [_per_object(real[c]) for c in report.CLASSES]
+    paper_px = [report.mask_px_per_object(real[c]) for c in report.CLASSES]
     rows = [
         ['objects per frame', f"{beacon['objects_per_frame']:.2f}",
          f"{barrier['objects_per_frame']:.2f}",
@@ -271,7 +263,7 @@ def geo_wa_span_table(suite: dict) -> str:
     """geo.json's ``wa_heading_spans``: the paper's WA objects of every seed by the heading
     change over their tracklet, per condition: objects, median error, share beyond 1 m."""
     conditions = [c for c, cond in suite['conditions'].items() if cond.get('wa_heading_spans')]
-    # (recorded only where the headings are exact or RTK-grade: geo_suite.SPAN_MAX_HEADING_NOISE_DEG)
+    # (recorded only where the headings are exact or RTK-grade, SPAN_MAX_HEADING_NOISE_DEG)
     if not conditions:
         raise ValueError('geo.json has no wa_heading_spans (re-run tools/benchmark_geo.py --suite)')
     bins = suite['conditions'][conditions[0]]['wa_heading_spans']

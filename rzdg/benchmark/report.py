@@ -33,6 +33,15 @@ PAPER_DATA = {
                     'barrier': {'objects_per_frame': 3.28}},
 }
 CLASSES = ('road_beacon', 'barrier')
+
+
+def mask_px_per_object(row: dict):
+    """Mask pixels per object of a class's figures: measured, or per frame over objects per
+    frame (the paper's figures); None without masks."""
+    value = row.get('mask_px_per_object')
+    if value is None and row.get('mask_px_per_frame') and row.get('objects_per_frame'):
+        value = row['mask_px_per_frame'] / row['objects_per_frame']
+    return value
 DETECTORS = ('smoke', 'pointpillars', 'mvxnet')
 GEO_FUSIONS = ('default', 'lf', 'wa')   # the default pipeline, the paper's LF and WA
 
