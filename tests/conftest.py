@@ -83,7 +83,7 @@ def sim_root(tmp_path_factory):
     Read-only for tests: copy it before modifying anything.
     """
     from rzdg.sim import generate_dataset
-    from tools.create_data import create_infos
+    from rzdg.apis import create_infos
     root = tmp_path_factory.mktemp('rzdg_sim_fixture')
     generate_dataset(root, preset='small', scenes=2, frames=2, seed=0, progress=False,
                      overwrite=True)

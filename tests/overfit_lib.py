@@ -35,7 +35,7 @@ def overfit_fixture(root: Path) -> Path:
     positive, so with N < 40 moderate objects of a class it cannot exceed N / 40; seed 0's
     train scene holds 57 beacons and 46 barriers."""
     from rzdg.sim import generate_dataset
-    from tools.create_data import create_infos
+    from rzdg.apis import create_infos
     generate_dataset(root, preset='small', scenes=2, frames=16, seed=0, progress=False,
                      overwrite=True, image_size=(1280, 720), lidar_beams=64,
                      lidar_columns=1024)
@@ -53,8 +53,7 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
     drops 10x at ``decay_at`` (a fraction of ``iterations``) or, with ``cosine``, anneals to
     zero. ``train_ann_file`` trains on other infos of the same frames (a broken convention)
     while the evaluation keeps the true labels."""
-    from tools.test import build_config as test_config, parse_args as test_args, run_test
-    from tools.train import build_config, parse_args
+    from rzdg.apis import build_test_config, build_train_config, run_test
 
     def prepare(cfg):
         overfit(cfg, root, iterations, bn_momentum=bn_momentum)
@@ -73,15 +72,15 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
 
     train_s = 0.0
     if train:
-        cfg = prepare(build_config(parse_args([config, '--work-dir', str(work_dir / 'train')])))
+        cfg = prepare(build_train_config(config, work_dir=work_dir / 'train'))
         if train_ann_file is not None:
             innermost(cfg.train_dataloader.dataset).ann_file = train_ann_file
         start = time.perf_counter()
         Runner.from_cfg(cfg).train()
         train_s = time.perf_counter() - start
     ckpt = work_dir / 'train' / f'iter_{iterations}.pth'
-    tcfg = prepare(test_config(test_args([config, str(ckpt), '--work-dir',
-                                          str(work_dir / ('test' if train else 'retest'))])))
+    tcfg = prepare(build_test_config(config, ckpt,
+                                     work_dir=work_dir / ('test' if train else 'retest')))
     metrics = run_test(tcfg)
     return dict(metrics, train_s=train_s)
 
@@ -117,7 +116,7 @@ CLASSES = ('road_beacon', 'barrier')
 
 def _frames(root, pred_dir, split):
     from rzdg.datasets.readers import RZDGRoot
-    from tools.analyze_detections import load_frames
+    from rzdg.evaluation.detection_frames import load_frames
     return load_frames(RZDGRoot(root), split, Path(pred_dir), progress=False)
 
 

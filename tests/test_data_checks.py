@@ -52,16 +52,16 @@ BREAKS = {
 
 @pytest.mark.parametrize('kind', sorted(BREAKS))
 def test_check_data_and_create_data_name_the_bad_file(kind, root, capsys):
-    from tools.check_data import main as check_main
-    from tools.create_data import create_infos
-    assert check_main(['--root', str(root)]) == 0
+    from rzdg.apis import create_infos
+    from tool_cli import run_tool
+    assert run_tool('check_data', ['--root', root]) == 0
     suffix, breaker, message = BREAKS[kind]
     frame = _first_train_frame(root)
     path = root / 'training' / kind.split('_truncated')[0] / f'{frame}{suffix}'
     assert path.is_file()
     breaker(path)
     capsys.readouterr()
-    assert check_main(['--root', str(root)]) == 1
+    assert run_tool('check_data', ['--root', root]) == 1
     err = capsys.readouterr().err
     assert f'{path}: {message}' in err
     for f in root.glob('rzdg_infos_*.pkl'):
@@ -81,12 +81,11 @@ def _empty_split(root, name):
                                           ('segformer_rzdg_sim', 'seg_val')])
 def test_train_stops_on_an_empty_split_before_mmengine(config, split, root, tmp_path, capsys):
     import torch
-    from tools.train import main
+    from tool_cli import run_tool
     path = _empty_split(root, split)
     work_dir = tmp_path / 'work'
-    with pytest.raises(SystemExit) as exc:
-        main([f'configs/{config}.py', '--data-root', str(root), '--work-dir', str(work_dir)])
-    assert f'{path}: empty split: the val loop' in str(exc.value.code)
+    code = run_tool('train', [f'configs/{config}.py', '--data-root', root, '--work-dir', work_dir])
+    assert f'{path}: empty split: the val loop' in str(code)
     assert not work_dir.exists()          # mmengine's Runner was never built
     if not torch.cuda.is_available():     # the CPU guard spoke first (rzdg.utils.cpu_guard)
         err = capsys.readouterr().err
@@ -96,7 +95,7 @@ def test_train_stops_on_an_empty_split_before_mmengine(config, split, root, tmp_
 def test_rzdg_dataset_names_the_split_of_an_empty_info_file(root):
     from mmdet3d.datasets import KittiDataset  # noqa: F401  (registers the transforms)
     from rzdg.datasets.rzdg_dataset import RZDGDataset
-    from tools.create_data import create_infos
+    from rzdg.apis import create_infos
     _empty_split(root, 'val')
     create_infos(root, splits=('val',))
     with pytest.raises(RZDGFormatError, match='ImageSets/val.txt: empty split'):

@@ -119,14 +119,14 @@ def test_truncated_lidar_and_missing_file(sim_root, tmp_path):
 
 @pytest.mark.parametrize('workers', [1, 2])
 def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys, workers):
-    from tools.create_data import main
+    from tool_cli import run_tool
     root_dir = _copy(sim_root, tmp_path)
     for pkl in root_dir.glob('rzdg_infos_*.pkl'):
         pkl.unlink()
     frame = R.read_imageset(root_dir / 'ImageSets' / 'val.txt')[0]
     label = root_dir / 'training' / 'label_0' / f'{frame}.txt'
     label.write_text('Truck 0 0 0 0 0 1 1 1 1 1 1 1 1 0\n')
-    assert main(['--root', str(root_dir), '--workers', str(workers)]) == 1
+    assert run_tool('create_data', ['--root', root_dir, '--workers', workers]) == 1
     err = capsys.readouterr().err
     assert f'{label}:1' in err and 'unknown class' in err
     assert (root_dir / 'rzdg_infos_train.pkl').is_file()        # done before the bad split

@@ -4,10 +4,9 @@ predictions are geo-localized."""
 import json
 from pathlib import Path
 
-import pytest
-
+from rzdg.benchmark import demo
 from rzdg.benchmark.learning import TUNING_SEEDS
-from tools import demo
+from tool_cli import run_tool
 
 CKPT = Path(demo.DEMO_CHECKPOINT)
 REPO = Path(__file__).resolve().parents[1]
@@ -19,15 +18,20 @@ def test_demo_seed_is_no_shipped_models_training_seed():
     seeds = [demo.training_seed(r) for r in records]       # CKPT.json of each release
     assert None not in seeds and 2026 in seeds
     assert demo.DEMO_SEED not in set(seeds) | set(TUNING_SEEDS)
-    assert demo.parse_args([]).seed == demo.DEMO_SEED          # the shipped detector accepts it
+    assert demo.seed_problem(CKPT, demo.DEMO_SEED) == (None, None)   # the shipped detector accepts it
 
 
-def test_demo_refuses_the_detectors_training_seed(capsys):
+def test_demo_refuses_the_detectors_training_seed(tmp_path, capsys):
     seed = demo.training_seed(CKPT)
-    with pytest.raises(SystemExit):
-        demo.parse_args(['--seed', str(seed)])
+    assert run_tool('demo', ['--seed', seed, '--out', tmp_path / 'refused']) == 2   # argparse
     assert f'--seed {seed} is the training seed' in capsys.readouterr().err
-    assert demo.parse_args(['--seed', str(seed), '--no-detector']).checkpoint is None
+    assert not (tmp_path / 'refused').exists()
+    # without the detector any seed goes: GT boxes and simulated noise only
+    out = tmp_path / 'no_detector'
+    assert run_tool('demo', ['--seed', seed, '--no-detector', '--out', out, '--scenes', 1,
+                             '--frames', 4]) == 0
+    rows = json.loads((out / 'table.json').read_text())
+    assert rows and {r['boxes'] for r in rows} == {'GT boxes', 'noisy detections'}
 
 
 def test_demo_checkpoint_is_small_weights_only_and_documented():
@@ -41,7 +45,7 @@ def test_demo_checkpoint_is_small_weights_only_and_documented():
 
 
 def test_demo_prints_detector_rows(tmp_path, capsys):
-    assert demo.main(['--out', str(tmp_path), '--scenes', '1', '--frames', '12']) == 0
+    assert run_tool('demo', ['--out', tmp_path, '--scenes', 1, '--frames', 12]) == 0
     out = capsys.readouterr().out
     rows = json.loads((tmp_path / 'table.json').read_text())
     detector = [r for r in rows if r['boxes'] == 'pointpillars (trained)']

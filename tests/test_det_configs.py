@@ -39,9 +39,9 @@ def test_config_builds_without_downloads(path):
     assert len(schedulers) == len(cfg.param_scheduler)
 
 
-def _train(config, root, work_dir, extra=()):
-    from tools.train import build_config, parse_args
-    cfg = build_config(parse_args([config, '--work-dir', str(work_dir), *extra]))
+def _train(config, root, work_dir):
+    from rzdg.apis import build_train_config
+    cfg = build_train_config(config, work_dir=work_dir)
     cfg = shrink_for_cpu(retarget(cfg, root))
     runner = Runner.from_cfg(cfg)
     runner.train()
@@ -120,8 +120,8 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
     ckpt = sim_checkpoint(model)
     assert ckpt.is_file()
 
-    from tools.test import build_config, parse_args, run_test
-    cfg = build_config(parse_args([config, str(ckpt), '--work-dir', str(tmp_path / 'test')]))
+    from rzdg.apis import build_test_config, run_test
+    cfg = build_test_config(config, ckpt, work_dir=tmp_path / 'test')
     cfg.custom_hooks = [*cfg.custom_hooks, dict(type='_KeepModelOutputs')]
     # a 2-iteration model scores everything near its prior (0.01): keep its boxes
     for test_cfg in (cfg.model.get('test_cfg'), (cfg.model.get('test_cfg') or {}).get('pts')):
@@ -157,10 +157,9 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
 @pytest.mark.parametrize('model', DETECTORS)
 def test_sim2real_starts_from_the_sim_weights(model, sim_root, sim_checkpoint, tmp_path):
     sim_ckpt = sim_checkpoint(model)
-    from tools.train import build_config, parse_args
-    cfg = build_config(parse_args([f'configs/{model}_rzdg_sim2real.py', '--work-dir',
-                                   str(tmp_path / 'ft'), '--cfg-options',
-                                   f'load_from={sim_ckpt}']))
+    from rzdg.apis import build_train_config
+    cfg = build_train_config(f'configs/{model}_rzdg_sim2real.py', work_dir=tmp_path / 'ft',
+                             cfg_options={'load_from': str(sim_ckpt)})
     cfg = shrink_for_cpu(retarget(cfg, sim_root))
     runner = Runner.from_cfg(cfg)
     runner.load_or_resume()
@@ -195,8 +194,8 @@ def test_two_process_gloo_training(sim_root, tmp_path):
     import socket
     import subprocess
     import sys
-    from tools.train import build_config, parse_args
-    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim.py']))
+    from rzdg.apis import build_train_config
+    cfg = build_train_config('configs/pointpillars_rzdg_sim.py')
     cfg = shrink_for_cpu(retarget(cfg, sim_root))
     cfg.work_dir = str(tmp_path / 'dist')
     config = tmp_path / 'dist_config.py'

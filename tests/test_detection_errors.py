@@ -306,11 +306,11 @@ def tiny_root(tmp_path):
 
 
 def test_analyze_detections_cli_end_to_end(tiny_root, tmp_path):
-    from tools.analyze_detections import main
+    from tool_cli import run_tool
     root, pred = tiny_root
     out, png = tmp_path / 'errors.json', tmp_path / 'errors.png'
-    assert main(['--data', str(root), '--pred', str(pred), '--json', str(out), '--png', str(png),
-                 '--no-progress']) == 0
+    assert run_tool('analyze_detections', ['--data', root, '--pred', pred, '--json', out,
+                                           '--png', png, '--no-progress']) == 0
     report = json.loads(out.read_text())
     assert (report['seed'], report['split'], report['frames'], report['gt_boxes']) == \
         (3, 'val', 2, 4)
@@ -337,16 +337,16 @@ def test_analyze_detections_cli_end_to_end(tiny_root, tmp_path):
 
 def test_analyze_detections_names_a_missing_or_malformed_result_file(tiny_root, tmp_path,
                                                                      capsys):
-    from tools.analyze_detections import main
+    from tool_cli import run_tool
     root, pred = tiny_root
     args = ['--data', str(root), '--pred', str(pred), '--json', str(tmp_path / 'e.json'),
             '--no-progress']
     text = (pred / '000001.txt').read_text()
     (pred / '000001.txt').write_text(text.replace(' 0.6000\n', '\n', 1))    # 15 columns
-    assert main(args) == 1
+    assert run_tool('analyze_detections', args) == 1
     assert f'{pred / "000001.txt"}:1: 15 columns, expected 16' in capsys.readouterr().err
     (pred / '000001.txt').unlink()
-    assert main(args) == 1
+    assert run_tool('analyze_detections', args) == 1
     err = capsys.readouterr().err
     assert str(pred / '000001.txt') in err and '1 of the 2 val frames' in err
     assert not (tmp_path / 'e.json').exists()

@@ -3,13 +3,13 @@ tools/benchmark_geo.py, on geometry-only synthetic scenes with detection-error r
 recall, persistence and false positives are set by hand."""
 import copy
 import json
-import sys
 from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from rzdg.benchmark.geo_eval import validate_noise
 from rzdg.datasets.readers import RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.evaluation.detection_errors import FrameBoxes, detection_error_report
@@ -21,8 +21,6 @@ from rzdg.sim.noise import PRESETS, NoiseConfig
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-from tools.benchmark_geo import validate_noise  # noqa: E402
 
 BEACON, BOARD = (0.3, 0.3, 1.0), (1.6, 0.3, 1.0)
 

@@ -117,11 +117,10 @@ def test_trained_detector_metric_equals_geoloc_on_its_files(sim_root, tmp_path):
     from rzdg.datasets.readers import RZDGRoot, read_label
     from rzdg.evaluation.geo_metric import GEO_KEYS
     from rzdg.geo.pipeline import run_geoloc
-    from tools.test import build_config, parse_args
+    from rzdg.apis import build_test_config
     pred_dir = tmp_path / 'predictions'
-    cfg = build_config(parse_args([str(REPO / CONFIG), str(REPO / CHECKPOINT), '--data-root',
-                                   str(sim_root), '--work-dir', str(tmp_path / 'work'),
-                                   '--pred-dir', str(pred_dir)]))
+    cfg = build_test_config(REPO / CONFIG, REPO / CHECKPOINT, data_root=sim_root,
+                            work_dir=tmp_path / 'work', pred_dir=pred_dir)
     cfg.test_dataloader.update(num_workers=0, persistent_workers=False)
     runner = Runner.from_cfg(cfg)
     raw = _RawPredictions()

@@ -12,7 +12,7 @@ from mmengine.registry import METRICS
 from mmengine.runner import Runner
 
 import rzdg.openmmlab  # noqa: F401  (registers InferenceTimeHook)
-from tools.test import metrics_with_hook_scalars
+from rzdg.apis import metrics_with_hook_scalars
 
 
 class _Echo(BaseModel):

@@ -18,10 +18,10 @@ def _run(code: str):
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize('module', ['rzdg', 'rzdg.geo', 'rzdg.publish', 'rzdg.tracking',
+@pytest.mark.parametrize('module', ['rzdg', 'rzdg.apis', 'rzdg.geo', 'rzdg.publish', 'rzdg.tracking',
                                     'rzdg.sim', 'rzdg.datasets.readers', 'rzdg.datasets.scenes',
                                     'rzdg.evaluation.detection_errors',
-                                    'tools.analyze_detections'])
+                                    'rzdg.evaluation.detection_frames'])
 def test_pure_numpy_packages_import_no_torch(module):
     loaded = _run(f'import json, sys, {module}\n'
                   f'print(json.dumps([m for m in {HEAVY!r} if m in sys.modules]))')

@@ -94,7 +94,7 @@ def test_every_gpu_recipe_has_a_cpu_recipe_with_the_same_model(model):
 def test_release_record_comes_from_the_results_json(tmp_path):
     """tools/publish_model.py --record: float16 weights plus a .json with the run's command,
     seed and metrics from the results file; a missing model entry fails before any write."""
-    from tools.publish_model import main
+    from tool_cli import run_tool
     ckpt = tmp_path / 'iter_2.pth'
     torch.save({'state_dict': {'w': torch.ones(3), 'n': torch.tensor(2)},
                 'meta': {'iter': 2}}, ckpt)
@@ -106,9 +106,10 @@ def test_release_record_comes_from_the_results_json(tmp_path):
         iterations=2, train_minutes=0.1, train_commit='abc', run=run)}}))
     out = tmp_path / 'release' / 'pp.pth'
     with pytest.raises(KeyError, match='smoke'):
-        main([str(ckpt), str(out), '--fp16', '--record', str(results), '--model', 'smoke'])
+        run_tool('publish_model', [ckpt, out, '--fp16', '--record', results, '--model', 'smoke'])
     assert not out.exists()
-    main([str(ckpt), str(out), '--fp16', '--record', str(results), '--model', 'pointpillars'])
+    assert run_tool('publish_model', [ckpt, out, '--fp16', '--record', results, '--model',
+                                      'pointpillars']) == 0
     record = json.loads(out.with_suffix('.json').read_text())
     assert record['command'] == run['command'] and record['seed'] == 5
     assert record['metrics'] == {'AP3D_moderate': {'barrier': 70.0}}
@@ -119,7 +120,7 @@ def test_release_record_comes_from_the_results_json(tmp_path):
 def test_anchor_coverage_summarizes_shares_per_length_and_yaw():
     """tools/anchor_coverage.py's table: a box the size of the anchor and a few-cm-deep panel of
     the same length differ as they must."""
-    from tools.anchor_coverage import summarize
+    from rzdg.evaluation.anchor_coverage import summarize
     table = np.array([[2.14, 0.0, 0.9], [3.45, np.pi / 2, 0.13], [3.45, -np.pi / 2, 0.1]])
     row = summarize(table, dict(min_pos_iou=0.2, pos_iou_thr=0.35))
     assert row['all']['n'] == 3 and row['all']['below_min_pos_iou'] == pytest.approx(2 / 3)
@@ -165,9 +166,9 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
     """tools/anchor_coverage.py's best-anchor IoU equals an independent nearest-BEV IoU: 1 for
     the anchor itself; for a box with l and w swapped, 1 when the config has 90-deg anchors and
     w^2 / (2 l w - w^2) when it has only 0-deg ones; boxes outside the LiDAR x/y range are out."""
-    from tools.anchor_coverage import best_anchor_ious, build_parts
-    from tools.train import build_config, parse_args
-    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py']))
+    from rzdg.apis import build_train_config
+    from rzdg.evaluation.anchor_coverage import best_anchor_ious, build_parts
+    cfg = build_train_config('configs/pointpillars_rzdg_sim_cpu.py')
     cfg.model.bbox_head.anchor_generator.rotations = rotations
     generator, featmap, _, ranges = build_parts(cfg)
     anchors = generator.grid_anchors([featmap], device='cpu')[0].numpy()
@@ -194,15 +195,15 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
 
 
 def test_anchor_coverage_json_records_seed_commit_and_machine(tmp_path):
-    from tools.anchor_coverage import main
+    from tool_cli import run_tool
     from rzdg.utils.io import atomic_dump_pickle
     box = np.array([[10.0, 1.0, -1.95, 1.6, 0.3, 1.0, 0.0]])
     atomic_dump_pickle(tmp_path / 'rzdg_infos_train.pkl',
                        {'data_list': [_info_with_lidar_and_camera_boxes(box, 1)]})
     (tmp_path / 'sim_config.json').write_text(json.dumps({'seed': 7, 'scenes': 1}))
     out = tmp_path / 'coverage.json'
-    main(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root', str(tmp_path), '--json',
-          str(out)])
+    assert run_tool('anchor_coverage', ['configs/pointpillars_rzdg_sim_cpu.py', '--data-root',
+                                        tmp_path, '--json', out]) == 0
     record = json.loads(out.read_text())
     assert record['seed'] == 7 and record['split'] == 'train'
     assert record['commit'] and 'cores' in record['machine']

@@ -94,13 +94,12 @@ def test_sampler_check_names_the_min_points_filter_that_empties_a_class(tmp_path
 
 
 def test_train_stops_on_an_emptied_sampler_class_before_the_runner(tmp_path, monkeypatch):
-    from tools import train
+    from tool_cli import run_tool
     root = _small_root(tmp_path / 'data')
     monkeypatch.setattr(memory_check, 'measure_step_cost', _must_not_measure)
-    with pytest.raises(SystemExit) as exc:
-        train.main([REAL, '--data-root', str(root), '--work-dir', str(tmp_path / 'work')])
-    assert str(exc.value.code).startswith("error: the GT sampler (ObjectSample) of the train "
-                                          "pipeline samples up to 12 'barrier'")
+    code = run_tool('train', [REAL, '--data-root', root, '--work-dir', tmp_path / 'work'])
+    assert str(code).startswith("error: the GT sampler (ObjectSample) of the train "
+                                "pipeline samples up to 12 'barrier'")
     assert not (tmp_path / 'work').exists()
 
 
@@ -175,53 +174,52 @@ def test_train_stops_when_the_step_does_not_fit_and_proceeds_when_it_does(
         tmp_path, monkeypatch, capsys):
     """An injected batch-1 measurement (the measuring itself: the test below) against a faked
     MemAvailable: 0.1 GiB stops before the Runner, 1000 GiB reaches it, --force skips."""
-    from tools import train
+    import rzdg.apis.train
+    from tool_cli import run_tool
     root = _small_root(tmp_path / 'data', barrier_difficulty=0)
     measured = []
     monkeypatch.setattr(memory_check, 'measure_step_cost',
                         lambda cfg: measured.append(cfg) or StepCost(0.5, 0.25, 0.0, 2.0, 'x'))
-    monkeypatch.setattr(train, 'Runner', _StubRunner)
+    monkeypatch.setattr(rzdg.apis.train, 'Runner', _StubRunner)
     argv = [REAL, '--data-root', str(root), '--work-dir', str(tmp_path / 'work')]
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '0.1')
-    with pytest.raises(SystemExit) as exc:
-        train.main(argv)
-    assert str(exc.value.code).startswith(f'error: a training step of {REAL} at batch 24 needs '
-                                          'about 6.5 GiB')
-    assert 'this machine has 0.1 GiB available' in exc.value.code
+    code = run_tool('train', argv)
+    assert str(code).startswith(f'error: a training step of {REAL} at batch 24 needs '
+                                'about 6.5 GiB')
+    assert 'this machine has 0.1 GiB available' in code
     assert len(measured) == 1 and measured[0].data_root == f'{root}/'
     assert not (tmp_path / 'work').exists()
 
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '1000')
     with pytest.raises(_RunnerReached):
-        train.main(argv)
+        run_tool('train', argv)
     out = capsys.readouterr().out
     assert 'memory check: a training step' in out and 'about 48.0 s per iteration' in out
 
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '0.1')
     with pytest.raises(_RunnerReached):
-        train.main(argv + ['--force'])
+        run_tool('train', argv + ['--force'])
     assert len(measured) == 2 and 'memory check: skipped (--force)' in capsys.readouterr().out
 
 
 @needs_cpu_only
 def test_train_uses_cpu_step_json_when_it_has_the_config(tmp_path, monkeypatch):
-    from tools import train
+    from tool_cli import run_tool
     root = _small_root(tmp_path / 'data', barrier_difficulty=0)
     monkeypatch.setattr(memory_check, 'measure_step_cost', _must_not_measure)
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '0.1')
-    with pytest.raises(SystemExit) as exc:
-        train.main(['configs/pointpillars_rzdg_sim.py', '--data-root', str(root)])
-    assert 'cpu_step.json: batch 1, 2 measured on' in exc.value.code
-    assert 'the CPU recipe to use is configs/pointpillars_rzdg_sim_cpu.py' in exc.value.code
+    code = run_tool('train', ['configs/pointpillars_rzdg_sim.py', '--data-root', root])
+    assert 'cpu_step.json: batch 1, 2 measured on' in code
+    assert 'the CPU recipe to use is configs/pointpillars_rzdg_sim_cpu.py' in code
 
 
 def test_one_measured_step_of_a_small_config_fits_a_large_but_not_a_tiny_memory(sim_root):
     """The one real measurement of the suite: a batch-1 step of the CPU PointPillars on the
     fixture's grid, in a child process."""
     from cfg_fixture import retarget, shrink_lidar_grid
-    from tools.train import build_config, parse_args
+    from rzdg.apis import build_train_config
     config = 'configs/pointpillars_rzdg_sim_cpu.py'
-    cfg = shrink_lidar_grid(retarget(build_config(parse_args([config])), str(sim_root)))
+    cfg = shrink_lidar_grid(retarget(build_train_config(config), str(sim_root)))
     cfg.train_dataloader.num_workers = 2
     before = cfg.to_dict()
     cost = memory_check.measure_step_cost(cfg)
@@ -237,9 +235,9 @@ def test_one_measured_step_of_a_small_config_fits_a_large_but_not_a_tiny_memory(
 
 def test_a_failing_measurement_names_the_exit_and_the_child_s_error(tmp_path):
     from rzdg.utils.step_cost import StepMeasurementError
-    from tools.train import build_config, parse_args
-    cfg = build_config(parse_args(['configs/pointpillars_rzdg_sim_cpu.py', '--data-root',
-                                   str(tmp_path)]))        # no info files there
+    from rzdg.apis import build_train_config
+    cfg = build_train_config('configs/pointpillars_rzdg_sim_cpu.py',
+                             data_root=tmp_path)          # no info files there
     with pytest.raises(StepMeasurementError) as exc:
         memory_check.measure_step_cost(cfg)
     assert 'measuring a training step at batch 1 failed (exit 1' in str(exc.value)

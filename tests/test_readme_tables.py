@@ -6,8 +6,9 @@ from pathlib import Path
 
 import pytest
 
+from rzdg.benchmark import readme as readme_blocks
 from rzdg.benchmark import readme_tables
-from tools import render_readme
+from tool_cli import run_tool
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / 'README.md'
@@ -17,7 +18,7 @@ def _check(readme, capsys, results=None):
     argv = ['--check', '--readme', str(readme)]
     if results is not None:
         argv += ['--results', str(results)]
-    code = render_readme.main(argv)
+    code = run_tool('render_readme', argv)
     out = capsys.readouterr()
     return code, out.out, out.err
 
@@ -25,8 +26,8 @@ def _check(readme, capsys, results=None):
 def test_committed_readme_blocks_equal_their_json(capsys):
     code, out, err = _check(README, capsys)
     assert code == 0, out + err
-    names = {b[0] for b in render_readme.find_blocks(README.read_text().split('\n'))}
-    assert names == set(render_readme.BLOCKS)      # no block dropped from the README
+    names = {b[0] for b in readme_blocks.find_blocks(README.read_text().split('\n'))}
+    assert names == set(readme_blocks.BLOCKS)      # no block dropped from the README
 
 
 def test_a_number_edited_by_hand_fails_the_check_and_the_diff_names_its_block(tmp_path, capsys):
@@ -43,7 +44,7 @@ def test_a_number_edited_by_hand_fails_the_check_and_the_diff_names_its_block(tm
     assert code == 1
     assert 'block learning-table-ii' in out and 'learning-table-iv' not in out
     assert f'-{edited}' in out and f'+{row}' in out
-    assert render_readme.main(['--readme', str(readme)]) == 0      # rewriting repairs it
+    assert run_tool('render_readme', ['--readme', str(readme)]) == 0      # rewriting repairs it
     assert readme.read_text() == text
 
 
@@ -103,12 +104,12 @@ def test_render_fills_empty_blocks_from_the_json(tmp_path):
                       'text\n<!-- rzdg:begin learning-table-ii -->\nold\n'
                       '<!-- rzdg:end learning-table-ii -->\n')
     args = ['--readme', str(readme), '--results', str(tmp_path)]
-    assert render_readme.main(args) == 0
+    assert run_tool('render_readme', args) == 0
     text = readme.read_text()
     assert ('GT boxes                 robust  exact      1.000  0.500  0.667          -\n```\n\n'
             '<!-- rzdg:end demo-table -->\ntext\n') in text
     assert '| road_beacon APBEV | 10.0 | 20.0 | 30.0 | 95.35 |\n' in text and '\nold\n' not in text
-    assert render_readme.main(['--check', *args]) == 0
+    assert run_tool('render_readme', ['--check', *args]) == 0
 
 
 @pytest.mark.parametrize('text, message', [
@@ -127,8 +128,8 @@ def test_broken_markers_name_the_marker(tmp_path, capsys, text, message):
     code, out, err = _check(readme, capsys)
     assert code == 2 and out == ''
     assert message in err.replace(str(tmp_path) + '/', '')
-    with pytest.raises(render_readme.BlockError, match='has no|unknown|without|malformed'):
-        render_readme.find_blocks(text.split('\n'))
+    with pytest.raises(readme_blocks.BlockError, match='has no|unknown|without|malformed'):
+        readme_blocks.find_blocks(text.split('\n'))
 
 
 def test_missing_json_names_the_block(tmp_path, capsys):

@@ -4,7 +4,6 @@ opt-in from a local file, and tools/train.py + tools/test.py run them end to end
 set (2 iterations of 64x64 crops, then mIoU on the val frames)."""
 import copy
 import functools
-import importlib.util
 import re
 from pathlib import Path
 
@@ -17,6 +16,8 @@ from mmengine.registry import HOOKS, DefaultScope
 
 import rzdg.openmmlab  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
 from cfg_fixture import build_schedule
+from rzdg.apis import build_test_config, run_test
+from tool_cli import run_tool
 
 REPO = Path(__file__).resolve().parents[1]
 MODELS_ = ('deeplabv3plus', 'swin', 'segformer')
@@ -66,12 +67,14 @@ def _build(model_cfg):
         return MODELS.build(copy.deepcopy(model_cfg))
 
 
-def _load_tool(name):
-    path = REPO / 'tools' / f'{name}.py'
-    spec = importlib.util.spec_from_file_location(f'rzdg_tools_{name}', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+def _parsed_options(opts) -> dict:
+    """``--cfg-options`` strings as the command line parses them (mmengine's DictAction)."""
+    import argparse
+
+    from mmengine.config import DictAction
+    parser = argparse.ArgumentParser()
+    parser.add_argument('--cfg-options', nargs='+', action=DictAction)
+    return parser.parse_args(['--cfg-options', *opts]).cfg_options
 
 
 def test_url_check_catches_mmseg_stock_download():
@@ -241,19 +244,18 @@ def test_train_then_test_through_tools(name, native_test_scale, sim_set, tmp_pat
     opts = _small_run_options(name, sim_set, native_test_scale)
     work_dir = tmp_path / 'work'
     # --force: no memory-check step measurement (tests/test_pretrain_checks.py tests it)
-    _load_tool('train').main([config, '--work-dir', str(work_dir), '--force',
-                              '--cfg-options', *opts])
+    assert run_tool('train', [config, '--work-dir', work_dir, '--force',
+                              '--cfg-options', *opts]) == 0
     checkpoint = work_dir / 'iter_2.pth'
     assert checkpoint.is_file()
     assert (work_dir / 'last_checkpoint').read_text().strip().endswith('iter_2.pth')
 
     test_dir = tmp_path / 'test'
-    tool = _load_tool('test')
-    cfg = tool.build_config(tool.parse_args([config, str(checkpoint), '--work-dir',
-                                             str(test_dir), '--cfg-options', *opts]))
+    cfg = build_test_config(config, checkpoint, work_dir=test_dir,
+                            cfg_options=_parsed_options(opts))
     cfg.custom_hooks = [*cfg.custom_hooks, dict(type='_KeepSegPredictions')]
     PREDICTIONS.clear()
-    metrics = tool.run_test(cfg)
+    metrics = run_test(cfg)
     val_ids = (sim_set / 'ImageSets' / 'seg_val.txt').read_text().split()
     assert sorted(Path(p).stem for p, _ in PREDICTIONS) == sorted(val_ids)
     # the metric is the IoU of the model's own maps against the mask files (mmseg rounds to

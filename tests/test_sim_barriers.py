@@ -67,10 +67,10 @@ def test_dataset_stats_json_counts_mask_pixels_per_object(tmp_path):
 
     from rzdg.datasets.readers import RZDGRoot
     from rzdg.sim import generate_dataset
-    from tools.dataset_stats import main
+    from tool_cli import run_tool
     root = tmp_path / 'sim'
     generate_dataset(root, preset='small', seed=5, progress=False)
-    assert main(['--root', str(root), '--json', str(tmp_path / 's.json')]) == 0
+    assert run_tool('dataset_stats', ['--root', root, '--json', tmp_path / 's.json']) == 0
     out = json.loads((tmp_path / 's.json').read_text())
     data = RZDGRoot(root)
     seg = set((root / 'ImageSets' / 'seg_train.txt').read_text().split())

@@ -18,7 +18,6 @@ import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
 DEFAULT_OUT = REPO / 'benchmarks' / 'results' / 'cpu_step.json'
 
 
@@ -35,10 +34,9 @@ def parse_args(argv=None):
 def main(argv=None):
     args = parse_args(argv)
     from rzdg.utils.step_cost import StepMeasurementError, measure_in_child
-    from tools.train import build_config, parse_args as train_args
+    from rzdg.apis import build_train_config
     work_dir = REPO / 'work_dirs' / 'cpu_step'
-    cfg = build_config(train_args([args.config, '--data-root', args.data_root, '--work-dir',
-                                   str(work_dir)]))
+    cfg = build_train_config(args.config, data_root=args.data_root, work_dir=work_dir)
     rows = []
     for batch in args.batches:
         try:

@@ -65,27 +65,23 @@ import shlex  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
 import time  # noqa: E402
-from dataclasses import replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from rzdg.datasets.readers import RZDGRoot  # noqa: E402
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
 from rzdg.geo.exact import SceneFrame  # noqa: E402
 from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
 from rzdg.geo.config import (DEFAULT_CONFIG, GEO_TUNING_SEED, PAPER_CONFIG,  # noqa: E402
                              load_geoloc_config)
-from rzdg.datasets.scenes import scene_key_frames  # noqa: E402
-from rzdg.geo.pipeline import _scene_boxes, evaluate, load_scene, localize_scene  # noqa: E402
-from rzdg.geo.poses import HeadingParams  # noqa: E402
+from rzdg.geo.pipeline import _scene_boxes, localize_scene  # noqa: E402
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
+from rzdg.benchmark.geo_eval import (VALIDATION_BAR_F1, load_all, score,  # noqa: E402
+                                     validate_noise)
+from rzdg.utils.provenance import data_seed, git_commit, machine_description  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
 
@@ -107,9 +103,6 @@ DENSITIES = {
 }
 # ours, and the paper's pipeline (configs/geoloc/); the sweeps override fusion and transform
 PIPELINES = {'default': DEFAULT_CONFIG, 'paper': PAPER_CONFIG}
-# --validate-noise: the default pipeline and the paper's fusions in it
-VALIDATION_PIPELINES = {'default': {}, 'lf': dict(fusion='lf'), 'wa': dict(fusion='wa')}
-VALIDATION_BAR_F1 = 0.05
 
 
 def synth_dataset(folder, regime: str, scenes: int, seed: int, **overrides) -> Path:
@@ -132,66 +125,6 @@ def sim_dataset(folder, regime: str, scenes: int, seed: int) -> Path:
                          heading_noise_deg=0.0, lidar_beams=8, lidar_columns=128,
                          image_width=320, image_height=180, progress=False, **REGIMES[regime])
     return root
-
-
-def load_all(root, split: str, noise, headings=None, pred_dir=None) -> list:
-    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files;
-    ``headings``: a geo config's section (None: raw headings)."""
-    data = RZDGRoot(root)
-    return [load_scene(data, s, f, pred_dir, noise=noise,
-                       headings=HeadingParams.from_dict(headings))
-            for s, f in scene_key_frames(data, split, pred_dir).items()]
-
-
-def labels_of_prediction_frames(root, split: str, pred_dir, noise, headings) -> list:
-    """The GT boxes (labels, with ``noise``) of the key frames that have a prediction file."""
-    data = RZDGRoot(root)
-    return [load_scene(data, s, f, None, noise=noise, headings=HeadingParams.from_dict(headings))
-            for s, f in scene_key_frames(data, split, pred_dir).items()]
-
-
-def _f1_row(r: dict) -> dict:
-    return {**{k: r[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp', 'fn')},
-            'per_class_f1': {c: m['f1'] for c, m in r['per_class'].items()}}
-
-
-def validate_noise(root, split: str, pred_dir, spec, seeds=range(5),
-                   pipelines=VALIDATION_PIPELINES, bar_f1: float = VALIDATION_BAR_F1) -> dict:
-    """Section 4 of the module doc: per pipeline the predictions' F1, the modelled noise's F1
-    per seed and their mean, the gap and whether it is within ``bar_f1``."""
-    noise = NoiseConfig.parse(spec)
-    if noise is None or not noise.detector_errors:
-        raise ValueError(f'--validate-noise needs a measured detector model (detector_errors, '
-                         f'e.g. pointpillars), got {spec!r}')
-    base = load_geoloc_config(DEFAULT_CONFIG)
-    headings = base['headings']
-    real_scenes = load_all(root, split, None, headings, pred_dir)
-    gt_scenes = labels_of_prediction_frames(root, split, pred_dir, None, headings)
-    simulated = {seed: labels_of_prediction_frames(root, split, pred_dir,
-                                                   replace(noise, seed=seed), headings)
-                 for seed in seeds}
-    rows = {}
-    for name, overrides in pipelines.items():
-        cfg = load_geoloc_config(base, **overrides)
-        real = _f1_row(score(real_scenes, cfg))
-        sims = {seed: _f1_row(score(scenes, cfg)) for seed, scenes in simulated.items()}
-        f1 = np.array([r['f1'] for r in sims.values()])
-        classes = real['per_class_f1']
-        rows[name] = dict(
-            fusion=cfg['fusion']['method'], predictions=real,
-            simulated=dict(
-                f1_mean=float(f1.mean()), f1_std=float(f1.std()),
-                precision_mean=float(np.mean([r['precision'] for r in sims.values()])),
-                recall_mean=float(np.mean([r['recall'] for r in sims.values()])),
-                per_class_f1_mean={c: float(np.mean([r['per_class_f1'].get(c, 0.0)
-                                                     for r in sims.values()]))
-                                   for c in classes},
-                per_seed={str(seed): r for seed, r in sims.items()}),
-            gt_boxes_f1=score(gt_scenes, cfg)['f1'],
-            f1_gap=float(f1.mean() - real['f1']),
-            within_bar=bool(abs(f1.mean() - real['f1']) <= bar_f1))
-    return dict(noise=noise.as_dict(), seeds=list(seeds), bar_f1=bar_f1,
-                num_frames=sum(len(s.frames) for s in real_scenes), pipelines=rows)
 
 
 def noise_validation(args, argv: list) -> dict:
@@ -268,12 +201,6 @@ def drift_check(path) -> int:
     return 0
 
 
-def data_seed(root) -> int | None:
-    """The seed RZDG-Sim generated ``root`` with (its ``sim_config.json``), if recorded."""
-    path = Path(root) / 'sim_config.json'
-    return json.loads(path.read_text()).get('seed') if path.is_file() else None
-
-
 def weight_grid(configured: dict, args) -> list[dict]:
     """The confidence weights the sweep tries: the config's, or every combination of
     ``--visibility-weights`` x ``--consistency-weights`` with the score's weight 1 (raising every
@@ -327,11 +254,6 @@ def confidence_sweep(args, argv: list) -> dict:
     if args.png:
         plot_sweep(args.png, sweep, title=f'{args.data} [{args.split}], seed {seed}')
     return report
-
-
-def score(scenes, config: dict, threshold_m=1.0) -> dict:
-    preds = {s.scene: localize_scene(s, config) for s in scenes}
-    return evaluate(preds, {s.scene: s.gt for s in scenes}, threshold_m)
 
 
 def _best_of(work, repeats: int):

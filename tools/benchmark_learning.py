@@ -20,13 +20,12 @@ import sys
 import time
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
+from rzdg.benchmark import learning as lb
+from rzdg.benchmark import pictures, report
+from rzdg.utils.provenance import git_commit, machine_description
+from rzdg.utils.publish import publish_weights
 
-from rzdg.benchmark import learning as lb  # noqa: E402
-from rzdg.benchmark import pictures, report  # noqa: E402
-from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
-from rzdg.utils.publish import publish_weights  # noqa: E402
+REPO = Path(__file__).resolve().parents[1]
 
 # Seeds the CPU recipes were tuned on: results on them are not reported.
 TUNING_SEEDS = lb.TUNING_SEEDS
@@ -84,7 +83,7 @@ def prepare_data(args) -> Path:
         print(f'[data] reusing {root}')
         return root
     from rzdg.sim import generate_dataset
-    from tools.create_data import create_infos
+    from rzdg.apis import create_infos
     t0 = time.time()
     generate_dataset(root, seed=args.seed, scenes=args.scenes, frames=args.frames,
                      workers=args.workers, overwrite=True,

@@ -20,8 +20,6 @@ import tempfile  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
 from rzdg.sim.config import PRESETS, SimConfig  # noqa: E402
 from rzdg.sim.generator import build_scene, make_rig, render_frame  # noqa: E402
 from rzdg.sim.writer import write_frame  # noqa: E402

@@ -12,12 +12,9 @@ from __future__ import annotations
 
 import argparse
 import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from rzdg.datasets.check import check_dataset  # noqa: E402
-from rzdg.datasets.readers import RZDGFormatError  # noqa: E402
+from rzdg.datasets.check import check_dataset
+from rzdg.datasets.readers import RZDGFormatError
 
 
 def main(argv=None) -> int:

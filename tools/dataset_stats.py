@@ -18,13 +18,11 @@ from pathlib import Path
 import numpy as np
 from tqdm import tqdm
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES, mask_px_per_object  # noqa: E402
-from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot  # noqa: E402
-from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes  # noqa: E402
-from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from rzdg.utils.provenance import git_commit, machine_description  # noqa: E402
+from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES, mask_px_per_object
+from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot
+from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes
+from rzdg.utils.io import atomic_dump_json
+from rzdg.utils.provenance import git_commit, machine_description
 
 
 RANGE_BINS_M = (0, 10, 20, 30, 50, 100)

@@ -17,19 +17,15 @@ from __future__ import annotations
 
 import argparse
 import logging
-import sys
-from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from rzdg.datasets.readers import RZDGFormatError  # noqa: E402
-from rzdg.geo.config import DEFAULT_CONFIG, FRAMES  # noqa: E402
-from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
-from rzdg.geo.metrics import MATCHERS  # noqa: E402
-from rzdg.datasets.scenes import SPLITS  # noqa: E402
-from rzdg.geo.pipeline import run_geoloc  # noqa: E402
-from rzdg.publish.wzdx import WZDxOptions  # noqa: E402
-from rzdg.publish.wzdx_spec import ENUMS  # noqa: E402
+from rzdg.datasets.readers import RZDGFormatError
+from rzdg.geo.config import DEFAULT_CONFIG, FRAMES
+from rzdg.geo.fusion import FUSIONS, TRANSFORMS
+from rzdg.geo.metrics import MATCHERS
+from rzdg.datasets.scenes import SPLITS
+from rzdg.geo.pipeline import run_geoloc
+from rzdg.publish.wzdx import WZDxOptions
+from rzdg.publish.wzdx_spec import ENUMS
 
 
 def parse_args(argv=None):

@@ -20,9 +20,7 @@ import json
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-from rzdg.sim.config import PRESETS, RIGS, SimConfig  # noqa: E402
+from rzdg.sim.config import PRESETS, RIGS, SimConfig
 
 
 def build_parser() -> argparse.ArgumentParser:

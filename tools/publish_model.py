@@ -10,15 +10,11 @@ and metrics of ``--model`` from the learning benchmark's results JSON.
 from __future__ import annotations
 
 import argparse
-import sys
+import json
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-
-import json  # noqa: E402
-
-from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from rzdg.utils.publish import publish_weights, release_record  # noqa: E402
+from rzdg.utils.io import atomic_dump_json
+from rzdg.utils.publish import publish_weights, release_record
 
 
 def main(argv=None):

@@ -10,104 +10,13 @@ differs from its JSON (tests/test_readme_tables.py runs it); a broken marker exi
 from __future__ import annotations
 
 import argparse
-import difflib
-import json
-import re
 import sys
 from pathlib import Path
 
+from rzdg.benchmark.readme import BlockError, render
+from rzdg.utils.io import atomic_write_text
+
 REPO = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(REPO))
-
-from rzdg.benchmark import readme_tables  # noqa: E402
-from rzdg.utils.io import atomic_write_text  # noqa: E402
-
-
-def _demo_table(record: dict) -> str:
-    from tools.demo import table        # the table `make demo` prints, from its --record rows
-    return readme_tables.fenced(table(record['rows']))
-
-
-# block name -> (JSON under --results, renderer of its parsed content)
-BLOCKS = {
-    'learning-table-ii': ('learning.json', lambda d: readme_tables.table_ii(d['models'])),
-    'learning-table-iv': ('learning.json', lambda d: readme_tables.table_iv(d['models'])),
-    'demo-table': ('demo.json', _demo_table),
-    'geo-suite-table': ('geo.json', readme_tables.geo_suite_table),
-    'sim-stats-table': ('sim_stats.json', readme_tables.sim_stats_table),
-    'barrier-recall-table': ('detection_errors_pointpillars_seed2026.json',
-                             readme_tables.recall_by_range_table),
-    'noise-validation-table': ('noise_validation_pointpillars_seed7.json',
-                               readme_tables.noise_validation_table),
-    'geo-speed-table': ('geo_speed.json', readme_tables.geo_speed_table),
-    'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
-    'suite-times': ('suite_times.json', readme_tables.suite_times_table),
-}
-MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
-
-
-class BlockError(ValueError):
-    """A README marker that does not open or close a known block."""
-
-
-def find_blocks(lines: list[str], path='README.md') -> list[tuple[str, int, int]]:
-    """(name, begin line, end line) of every marked block, 0-based, in order."""
-    blocks, open_block = [], None
-    for i, line in enumerate(lines):
-        if not line.lstrip().startswith('<!-- rzdg:'):
-            continue
-        m = MARKER.fullmatch(line.strip())
-        if m is None:
-            raise BlockError(f'{path}:{i + 1}: malformed marker {line.strip()!r} (expected '
-                             '<!-- rzdg:begin NAME --> or <!-- rzdg:end NAME -->)')
-        kind, name = m.groups()
-        if kind == 'begin':
-            if open_block is not None:
-                raise BlockError(f'{path}:{open_block[1] + 1}: <!-- rzdg:begin {open_block[0]} '
-                                 f'--> has no <!-- rzdg:end {open_block[0]} --> before the next '
-                                 f'begin marker (line {i + 1})')
-            if name not in BLOCKS:
-                raise BlockError(f'{path}:{i + 1}: unknown block {name!r} (known: '
-                                 f'{", ".join(BLOCKS)})')
-            open_block = (name, i)
-        elif open_block is None or open_block[0] != name:
-            raise BlockError(f'{path}:{i + 1}: <!-- rzdg:end {name} --> without '
-                             f'<!-- rzdg:begin {name} --> before it')
-        else:
-            blocks.append((name, open_block[1], i))
-            open_block = None
-    if open_block is not None:
-        raise BlockError(f'{path}:{open_block[1] + 1}: <!-- rzdg:begin {open_block[0]} --> has '
-                         f'no <!-- rzdg:end {open_block[0]} -->')
-    if not blocks:
-        raise BlockError(f'{path}: no <!-- rzdg:begin NAME --> blocks')
-    return blocks
-
-
-def render(text: str, results: Path, path='README.md') -> tuple[str, list[str]]:
-    """The README with every block rendered, and a unified diff per block that changed. A
-    block's body is the rendered text plus one blank line, so a table never runs into the end
-    marker."""
-    lines = text.split('\n')
-    loaded, rendered, diffs = {}, [], []
-    for name, begin, end in find_blocks(lines, path):
-        source, renderer = BLOCKS[name]
-        if source not in loaded:
-            file = Path(results) / source
-            if not file.is_file():
-                raise FileNotFoundError(f'block {name!r} of {path} is rendered from {file}, '
-                                        'which does not exist')
-            loaded[source] = json.loads(file.read_text())
-        body = renderer(loaded[source]).split('\n') + ['']
-        rendered.append((begin, end, body))
-        if lines[begin + 1:end] != body:
-            diffs.append('\n'.join(difflib.unified_diff(
-                lines[begin + 1:end], body, lineterm='',
-                fromfile=f'{path}: block {name} (lines {begin + 2}-{end})',
-                tofile=f'block {name} rendered from {Path(results) / source}')))
-    for begin, end, body in reversed(rendered):      # from the end: earlier lines stay put
-        lines[begin + 1:end] = body
-    return '\n'.join(lines), diffs
 
 
 def parse_args(argv=None):

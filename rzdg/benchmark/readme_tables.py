@@ -278,3 +278,16 @@ def geo_wa_span_table(suite: dict) -> str:
                          f"{b['share_over_1m']:.0%}".replace('%', ' %') + ' > 1 m')
         rows.append([f'`{name}`', *cells])
     return markdown_table(header, rows)
+
+
+def demo_table(rows) -> str:
+    """``tools/demo.py``'s table of geo-localization rows (boxes, fusion, transform, P / R / F1,
+    mean error), as it prints it and as the README shows it."""
+    head = f'{"boxes":24s} {"fusion":7s} {"transform":9s} {"P":>6s} {"R":>6s} {"F1":>6s} ' \
+           f'{"mean err m":>10s}'
+    lines = [head, '-' * len(head)]
+    for r in rows:
+        err = '-' if r['mean_error_m'] is None else f'{r["mean_error_m"]:.3f}'
+        lines.append(f'{r["boxes"]:24s} {r["fusion"]:7s} {r["transform"]:9s} '
+                     f'{r["precision"]:6.3f} {r["recall"]:6.3f} {r["f1"]:6.3f} {err:>10s}')
+    return '\n'.join(lines)

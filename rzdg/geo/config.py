@@ -12,12 +12,13 @@ import runpy
 from pathlib import Path
 
 from rzdg.benchmark.learning import TUNING_SEEDS
+from rzdg.utils.shipped import shipped_path
 
 # The seed whose data (RZDG-Sim and the shipped detector's predictions on it) chose the geo
 # settings tuned on a detector's output, the confidence thresholds and weights: a tuning seed,
 # never an evaluation one.
 GEO_TUNING_SEED = TUNING_SEEDS[1]
-CONFIG_DIR = Path(__file__).resolve().parents[2] / 'configs' / 'geoloc'
+CONFIG_DIR = shipped_path('configs/geoloc')
 DEFAULT_CONFIG = CONFIG_DIR / 'default.py'
 PAPER_CONFIG = CONFIG_DIR / 'paper.py'
 SECTIONS = ('tracker', 'merge', 'fusion', 'transform', 'headings', 'confidence')

@@ -18,16 +18,15 @@ from __future__ import annotations
 
 import zlib
 from dataclasses import asdict, dataclass, fields, replace
-from pathlib import Path
 
 import numpy as np
 
 from rzdg.datasets.readers import CLASSES
 from rzdg.structures.frames import Pose
+from rzdg.utils.shipped import shipped_path
 
 # the shipped PointPillars' detection errors on tuning seed 7 (README "Measured detector noise")
-POINTPILLARS_ERRORS = (Path(__file__).resolve().parents[2] / 'benchmarks' / 'results'
-                       / 'detector_errors_pointpillars.json')
+POINTPILLARS_ERRORS = shipped_path('benchmarks/results/detector_errors_pointpillars.json')
 _APRIORI_BOX_FIELDS = ('pos_std_m', 'pos_std_per_m', 'yaw_std_deg', 'dim_std_rel', 'miss_prob',
                        'miss_prob_per_m', 'fp_per_frame')
 

@@ -6,9 +6,9 @@ import json
 from pathlib import Path
 
 from rzdg.utils.provenance import machine_memory_gib
+from rzdg.utils.shipped import shipped_path
 
-REPO = Path(__file__).resolve().parents[2]
-CPU_STEP_FILE = REPO / 'benchmarks' / 'results' / 'cpu_step.json'
+CPU_STEP_FILE = shipped_path('benchmarks/results/cpu_step.json')
 
 
 def value_at_batch(rows, key, batch):
@@ -21,12 +21,13 @@ def value_at_batch(rows, key, batch):
 
 
 def cpu_recipe(config_path) -> Path | None:
-    """``configs/<model>_rzdg_sim_cpu.py`` for a ``<model>_rzdg_*`` config, if it exists."""
+    """``configs/<model>_rzdg_sim_cpu.py`` (relative) for a ``<model>_rzdg_*`` config, if it
+    exists."""
     stem = Path(config_path).stem
     if '_rzdg_' not in stem or stem.endswith('_cpu'):
         return None
-    candidate = REPO / 'configs' / f'{stem.split("_rzdg_")[0]}_rzdg_sim_cpu.py'
-    return candidate if candidate.is_file() else None
+    relative = f'configs/{stem.split("_rzdg_")[0]}_rzdg_sim_cpu.py'
+    return Path(relative) if shipped_path(relative).is_file() else None
 
 
 def gpu_sized_warning(cfg, config_path, cuda: bool, step_file: Path = CPU_STEP_FILE):
@@ -53,6 +54,5 @@ def gpu_sized_warning(cfg, config_path, cuda: bool, step_file: Path = CPU_STEP_F
     else:
         text.append(f'Its CPU cost is not in {step_file.name} (tools/benchmark_cpu_step.py '
                     'measures it).')
-    text.append(f'Use the CPU recipe instead: python tools/train.py '
-                f'{recipe.relative_to(REPO)}')
+    text.append(f'Use the CPU recipe instead: python tools/train.py {recipe}')
     return '\n  '.join(text)

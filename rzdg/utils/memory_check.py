@@ -17,7 +17,7 @@ import os
 from dataclasses import dataclass
 from pathlib import Path
 
-from rzdg.utils.cpu_guard import CPU_STEP_FILE, REPO, cpu_recipe, value_at_batch
+from rzdg.utils.cpu_guard import CPU_STEP_FILE, cpu_recipe, value_at_batch
 from rzdg.utils.provenance import machine_memory_gib
 
 MEM_AVAILABLE_ENV = 'RZDG_MEM_AVAILABLE_GIB'   # pretend this much memory is available (tests)
@@ -122,7 +122,7 @@ def check_memory(cfg, config_path, cost: StepCost, available_gib: float) -> str:
     else:
         advice = [f'not even batch 1 fits ({cost.peak_gib(1):.1f} GiB)']
     if recipe is not None:
-        advice.append(f'the CPU recipe to use is {recipe.relative_to(REPO)}')
+        advice.append(f'the CPU recipe to use is {recipe}')
     advice.append('--force trains anyway (without this check)')
     advice_text = '; '.join(advice)
     raise MemoryCheckError(

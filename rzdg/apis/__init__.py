@@ -1,0 +1,21 @@
+"""The programmatic entry points behind ``tools/`` (as ``mmdet3d.apis``): build a train or test
+config the way the command line does, run the pre-training checks, train, test, and convert a
+dataset into info files. ``tools/*.py`` are argparse wrappers around these.
+
+Names load their module on first use, so ``create_infos`` does not import torch."""
+from importlib import import_module
+
+_HOMES = {
+    'load_config': 'config', 'build_train_config': 'config', 'build_test_config': 'config',
+    'check_splits': 'checks', 'check_gt_samplers': 'checks', 'check_memory': 'checks',
+    'check_training': 'train', 'train_model': 'train',
+    'run_test': 'test', 'metrics_with_hook_scalars': 'test',
+    'create_infos': 'create_data', 'SPLITS': 'create_data',
+}
+__all__ = list(_HOMES)
+
+
+def __getattr__(name):
+    if name not in _HOMES:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    return getattr(import_module(f'{__name__}.{_HOMES[name]}'), name)

@@ -1,0 +1,78 @@
+"""Train and test configs as ``tools/train.py`` / ``tools/test.py`` build them: a config file
+with a dataset root, ``--cfg-options``-style overrides, a work dir and the launcher applied."""
+from __future__ import annotations
+
+import os.path as osp
+
+from mmengine.config import Config
+
+from rzdg.utils.config import set_data_root
+
+
+def load_config(config, data_root=None, cfg_options: dict | None = None, work_dir=None,
+                launcher: str = 'none') -> Config:
+    """The config file with ``data_root`` (every dataset, GT sampler and metric),
+    ``cfg_options`` (``key=value`` overrides, as mmengine's ``DictAction`` parses them), the
+    work dir (default ``./work_dirs/<config name>``) and the launcher applied."""
+    cfg = Config.fromfile(str(config))
+    cfg.launcher = launcher
+    if data_root is not None:
+        set_data_root(cfg, str(data_root))
+    if cfg_options is not None:
+        cfg.merge_from_dict(cfg_options)
+    if work_dir is not None:
+        cfg.work_dir = str(work_dir)
+    elif cfg.get('work_dir', None) is None:
+        cfg.work_dir = osp.join('./work_dirs', osp.splitext(osp.basename(str(config)))[0])
+    use_cpu_collectives(cfg)
+    return cfg
+
+
+def build_train_config(config, *, amp: bool = False, auto_scale_lr: bool = False,
+                       resume: str | None = None, **load_kwargs) -> Config:
+    """A training config: :func:`load_config` plus mixed precision (CUDA only), the batch-size
+    learning-rate scaling, and ``resume`` (``'auto'``: the work dir's latest checkpoint, else
+    a checkpoint path)."""
+    cfg = load_config(config, **load_kwargs)
+    if amp:
+        import torch
+        if not torch.cuda.is_available():
+            raise ValueError('amp needs a CUDA device (mmengine AmpOptimWrapper)')
+        cfg.optim_wrapper.type = 'AmpOptimWrapper'
+        cfg.optim_wrapper.loss_scale = 'dynamic'
+    if auto_scale_lr:
+        cfg.auto_scale_lr = dict(cfg.get('auto_scale_lr', {}), enable=True)
+    if resume == 'auto':
+        cfg.resume, cfg.load_from = True, None
+    elif resume is not None:
+        cfg.resume, cfg.load_from = True, str(resume)
+    return cfg
+
+
+def build_test_config(config, checkpoint, *, pred_dir=None, show_dir=None,
+                      **load_kwargs) -> Config:
+    """A test config: :func:`load_config` with the checkpoint, the detectors' KITTI result files
+    under ``pred_dir`` (default ``<work_dir>/predictions``) and, with ``show_dir``, the
+    visualisation hook drawing there."""
+    cfg = load_config(config, **load_kwargs)
+    cfg.load_from = str(checkpoint)
+    pred_dir = str(pred_dir) if pred_dir else osp.join(cfg.work_dir, 'predictions')
+    evaluators = cfg.test_evaluator if isinstance(cfg.test_evaluator, list) else [
+        cfg.test_evaluator]
+    for metric in evaluators:
+        if metric.get('type') == 'RZDGKittiMetric' and not metric.get('pred_dir'):
+            metric['pred_dir'] = pred_dir
+    if show_dir:
+        vis = cfg.default_hooks.get('visualization')
+        if vis is None:
+            raise ValueError('show_dir: the config has no visualization hook')
+        vis.draw, vis.test_out_dir = True, str(show_dir)
+    return cfg
+
+
+def use_cpu_collectives(cfg: Config):
+    """nccl needs CUDA: on a CPU-only machine distributed runs use gloo."""
+    import torch
+    dist_cfg = cfg.setdefault('env_cfg', {}).setdefault('dist_cfg', {})
+    if not torch.cuda.is_available() and dist_cfg.get('backend', 'nccl') == 'nccl':
+        dist_cfg['backend'] = 'gloo'
