@@ -71,11 +71,10 @@ import numpy as np  # noqa: E402
 
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
 from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
-from rzdg.geo.exact import SceneFrame  # noqa: E402
 from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
 from rzdg.geo.config import (DEFAULT_CONFIG, GEO_TUNING_SEED, PAPER_CONFIG,  # noqa: E402
                              load_geoloc_config)
-from rzdg.geo.pipeline import _scene_boxes, localize_scene  # noqa: E402
+from rzdg.geo.pipeline import localize_scene, tracker_inputs  # noqa: E402
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
 from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
@@ -266,26 +265,13 @@ def _best_of(work, repeats: int):
     return cpu, wall
 
 
-def _tracker_inputs(scene, config: dict):
-    """The per-frame inputs ``localize_scene`` feeds its tracker (timed apart from it)."""
-    geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
-    world = config['transform']['tracking_frame'] == 'world'
-    frame_idx, _, boxes, ranges = _scene_boxes(scene, geo, world)
-    classes = np.concatenate([f.classes for f in scene.frames])
-    scores = np.concatenate([f.scores for f in scene.frames])
-    starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
-    return [dict(boxes=boxes[a:b], classes=classes[a:b], scores=scores[a:b],
-                 det_ids=np.arange(a, b), ranges=ranges[a:b], timestamp=f.timestamp_s)
-            for a, b, f in zip(starts[:-1], starts[1:], scene.frames)]
-
-
 def speed(scenes, config: dict, repeats: int = 5) -> dict:
     """Best of ``repeats`` passes over all scenes: frames per CPU second and per wall second of
     ``localize_scene`` (tracking + fusion + transform), and of the tracker alone."""
     frames = sum(len(s.frames) for s in scenes)
     objects = sum(len(f.boxes_cam) for s in scenes for f in s.frames)
     cpu, wall = _best_of(lambda: [localize_scene(s, config) for s in scenes], repeats)
-    inputs = [_tracker_inputs(s, config) for s in scenes]
+    inputs = [tracker_inputs(s, config)[2] for s in scenes]
     trk = RZDGTracker.from_config(config['tracker'])
     trk_cpu, _ = _best_of(lambda: [trk.track(seq) for seq in inputs], repeats)
     return dict(frames_per_cpu_s=frames / cpu, frames_per_wall_s=frames / wall,

@@ -7,11 +7,13 @@ from rzdg.geo.exact import SceneFrame, cam_to_wgs84
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS, FusionParams, fuse_tracklet
 from rzdg.geo.metrics import haversine_m, match_predictions, prf
 from rzdg.geo.paper import EARTH_RADIUS_M, paper_cam_to_latlon
-from rzdg.geo.pipeline import (GeoPrediction, GeoRun, evaluate, geolocalize_split, load_scene,
-                               localize_scene, run_geoloc, write_geo_outputs)
+from rzdg.geo.pipeline import (GeoPrediction, GeoRun, SceneTracks, evaluate, fuse_scene,
+                               geolocalize_split, load_scene, localize_scene, run_geoloc,
+                               track_scene, tracker_inputs, write_geo_outputs)
 
 __all__ = ['DEFAULT_CONFIG', 'EARTH_RADIUS_M', 'GEO_TUNING_SEED', 'FUSIONS', 'FusionParams',
-           'GeoPrediction', 'GeoRun', 'SceneFrame', 'TRANSFORMS', 'cam_to_wgs84',
-           'evaluate', 'fuse_tracklet', 'geolocalize_split', 'haversine_m', 'load_scene',
+           'GeoPrediction', 'GeoRun', 'SceneFrame', 'SceneTracks', 'TRANSFORMS', 'cam_to_wgs84',
+           'evaluate', 'fuse_scene', 'fuse_tracklet', 'geolocalize_split', 'haversine_m', 'load_scene',
            'localize_scene', 'load_geoloc_config', 'match_predictions', 'paper_cam_to_latlon',
-           'PAPER_CONFIG', 'prf', 'run_geoloc', 'write_geo_outputs']
+           'PAPER_CONFIG', 'prf', 'run_geoloc', 'track_scene', 'tracker_inputs',
+           'write_geo_outputs']

@@ -135,39 +135,71 @@ def tracking_frame_motion(geo: SceneFrame, world: bool) -> np.ndarray:
     return np.tile(np.eye(4), (len(geo), 1, 1)) if world else geo.lidar_motion()
 
 
-def localize_scene(scene: SceneData, config: dict | None = None,
-                   confirm: bool = True) -> list[GeoPrediction]:
-    """Track a scene's boxes, fuse every tracklet, weigh its evidence and place it in WGS84, as
-    the geo config (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says.
-    ``confirm``: drop the objects below the config's ``confidence.min_confidence`` (False:
-    keep all, e.g. to sweep that threshold)."""
-    config = load_geoloc_config(config)
-    fusion, transform = config['fusion']['method'], config['transform']['method']
-    frame = config['transform']['tracking_frame']
-    if fusion not in FUSIONS:
-        raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')
-    if transform not in TRANSFORMS:
-        raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
-    params = fusion_params(config)
-    if not scene.frames:
-        return []
+@dataclass
+class SceneTracks:
+    """A scene after tracking (:func:`track_scene`), what fusion needs: the scene, its frames'
+    geometry, every detection flattened (frame index, camera-rect bottom centre, range, score)
+    and the tracklets, which index those detections through ``det_ids`` (``geo`` is None for a
+    scene without frames)."""
+
+    scene: SceneData
+    geo: SceneFrame
+    frame_idx: np.ndarray
+    rect: np.ndarray
+    ranges: np.ndarray
+    scores: np.ndarray
+    tracklets: list
+
+
+def tracker_inputs(scene: SceneData, config: dict) -> tuple[SceneFrame, dict, list[dict]]:
+    """The scene's geometry, its detections flattened (``frame_idx``, ``rect``, ``ranges``,
+    ``scores``) and the per-frame inputs of :meth:`RZDGTracker.track` in the config's tracking
+    frame (LiDAR of each frame with the ego motion, or the scene's ENU frame)."""
+    world = config['transform']['tracking_frame'] == 'world'
     geo = SceneFrame([f.pose for f in scene.frames], [f.calib for f in scene.frames])
-    frame_idx, rect, boxes, ranges = _scene_boxes(scene, geo, frame == 'world')
+    frame_idx, rect, boxes, ranges = _scene_boxes(scene, geo, world)
     classes = np.concatenate([f.classes for f in scene.frames]) if len(boxes) else \
         np.zeros(0, dtype=object)
     scores = np.concatenate([f.scores for f in scene.frames]) if len(boxes) else np.zeros(0)
-    tracker = RZDGTracker.from_config(config['tracker'])
-    motion = tracking_frame_motion(geo, frame == 'world')
+    motion = tracking_frame_motion(geo, world)
     starts = np.searchsorted(frame_idx, np.arange(len(scene.frames) + 1))
-    for i, fr in enumerate(scene.frames):
-        sl = slice(starts[i], starts[i + 1])
-        tracker.step(boxes[sl], classes[sl], scores[sl], det_ids=np.arange(sl.start, sl.stop),
-                     ranges=ranges[sl], timestamp=fr.timestamp_s, ego_motion=motion[i])
-    tracklets = tracker.finish()
+    frames = [dict(boxes=boxes[a:b], classes=classes[a:b], scores=scores[a:b],
+                   det_ids=np.arange(a, b), ranges=ranges[a:b], timestamp=fr.timestamp_s,
+                   ego_motion=motion[i])
+              for i, (a, b, fr) in enumerate(zip(starts[:-1], starts[1:], scene.frames))]
+    flat = dict(frame_idx=frame_idx, rect=rect, ranges=ranges, scores=scores)
+    return geo, flat, frames
+
+
+def track_scene(scene: SceneData, config: dict | None = None) -> SceneTracks:
+    """Track a scene's boxes with the config's tracker (the first stage of
+    :func:`localize_scene`)."""
+    config = load_geoloc_config(config)
+    if not scene.frames:
+        empty = np.zeros(0)
+        return SceneTracks(scene, None, empty.astype(np.int64), np.zeros((0, 3)), empty, empty,
+                           [])
+    geo, flat, frames = tracker_inputs(scene, config)
+    tracklets = RZDGTracker.from_config(config['tracker']).track(frames)
+    return SceneTracks(scene, geo, tracklets=tracklets, **flat)
+
+
+def fuse_scene(tracks: SceneTracks, config: dict | None = None,
+               confirm: bool = True) -> list[GeoPrediction]:
+    """Fuse every tracklet of a tracked scene into one position, merge the tracklets of one
+    static object, weigh each object's evidence and place it in WGS84 (the second stage of
+    :func:`localize_scene`); ``confirm``: drop the objects below the config's
+    ``confidence.min_confidence``."""
+    config = load_geoloc_config(config)
+    fusion, transform = config['fusion']['method'], config['transform']['method']
+    scene, geo, tracklets = tracks.scene, tracks.geo, tracks.tracklets
     if not tracklets:
         return []
-    obs = SceneObservations(frame_idx, rect, observation_enu(geo, frame_idx, rect, transform),
-                            ranges, scores)
+    params = fusion_params(config)
+    frame_idx, ranges = tracks.frame_idx, tracks.ranges
+    obs = SceneObservations(frame_idx, tracks.rect,
+                            observation_enu(geo, frame_idx, tracks.rect, transform), ranges,
+                            tracks.scores)
 
     def fuse(t):
         return fuse_tracklet(t.det_ids, obs, geo, fusion, transform, params)
@@ -195,6 +227,23 @@ def localize_scene(scene: SceneData, config: dict | None = None,
             float(ranges[t.det_ids].min()), combine(terms, evidence.weights),
             terms['visibility'], terms['consistency'], num_visible))
     return confirmed(out, evidence) if confirm else out
+
+
+def localize_scene(scene: SceneData, config: dict | None = None,
+                   confirm: bool = True) -> list[GeoPrediction]:
+    """Track a scene's boxes, fuse every tracklet, weigh its evidence and place it in WGS84, as
+    the geo config (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says:
+    :func:`track_scene`, then :func:`fuse_scene`. ``confirm``: drop the objects below the
+    config's ``confidence.min_confidence`` (False: keep all, e.g. to sweep that threshold)."""
+    config = load_geoloc_config(config)
+    fusion, transform = config['fusion']['method'], config['transform']['method']
+    if fusion not in FUSIONS:
+        raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')
+    if transform not in TRANSFORMS:
+        raise ValueError(f'unknown transform {transform!r}; expected one of {TRANSFORMS}')
+    if not scene.frames:
+        return []
+    return fuse_scene(track_scene(scene, config), config, confirm)
 
 
 # ---------------------------------------------------------------- evaluation
