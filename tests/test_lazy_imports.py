@@ -28,6 +28,16 @@ def test_pure_numpy_packages_import_no_torch(module):
     assert loaded == []
 
 
+@pytest.mark.parametrize('module', ['rzdg.geo', 'rzdg.tracking', 'rzdg.publish'])
+def test_the_geo_pipeline_imports_neither_the_simulator_nor_opencv(module):
+    """Simulated noise is the caller's (a NoiseConfig passed in): ``rzdg.geo`` does not need
+    ``rzdg.sim``, whose renderer loads cv2."""
+    loaded = _run(f'import json, sys, {module}\n'
+                  f"print(json.dumps(sorted(m for m in sys.modules if m == 'cv2' or "
+                  f"m.startswith('rzdg.sim'))))")
+    assert loaded == []
+
+
 def test_config_custom_imports_register_and_patch():
     code = '''
 import json

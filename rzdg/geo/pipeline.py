@@ -3,10 +3,11 @@ tracklet -> confidence (objects confirmed by evidence) -> WGS84 -> evaluation ag
 objects.
 
 :func:`run_geoloc` is the whole thing (``tools/geoloc.py``, ``RZDGGeoMetric`` and
-``make demo`` call it); :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, noise by
-:mod:`rzdg.sim.noise`), :func:`localize_scene` and :func:`evaluate` are its steps (the
-benchmark times :func:`localize_scene` alone).  Needs numpy / scipy / filterpy /
-pyproj / shapely only.
+``make demo`` call it); :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, simulated
+noise from the caller, e.g. :class:`rzdg.sim.noise.NoiseConfig`), :func:`track_scene`,
+:func:`fuse_scene` (together :func:`localize_scene`) and :func:`evaluate` are its steps (the
+benchmark times them).  Needs numpy / scipy / filterpy / pyproj / shapely only; neither the
+simulator nor OpenCV is imported.
 """
 from __future__ import annotations
 
@@ -26,8 +27,6 @@ from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_trackl
 from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import evaluate_scene, summarize
 from rzdg.geo.poses import HeadingParams, correct_headings
-from rzdg.sim.detector_model import load_detector_model, simulate_scene_detections
-from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
 
@@ -70,39 +69,48 @@ class GeoPrediction:
                 'error_m': None if self.error_m is None else round(self.error_m, 4)}
 
 
-def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise: NoiseConfig | None = None,
+def scene_poses(root: RZDGRoot, scene: str, frame_ids, noise=None,
                 headings: HeadingParams = HeadingParams()) -> dict:
-    """``{frame id: Pose}`` of the key frames, with simulated GNSS/INS noise if asked, headings
+    """``{frame id: Pose}`` of the key frames, with ``noise``'s GNSS/INS noise if given, headings
     corrected (:mod:`rzdg.geo.poses`: bias against the course over ground, smoothing) over
     every frame of the sequence."""
     seq = root.scenes()[scene]
     ids = list(seq.frame_ids) if headings.uses_sequence else list(frame_ids)
     poses = [root.pose(f) for f in ids]
-    if noise is not None and noise.affects_poses:
-        poses = [noisy_pose(p, noise, f) for p, f in zip(poses, ids)]
+    if noise is not None:
+        poses = noise.perturb_poses(poses, ids)
     if headings.uses_sequence:
         poses = correct_headings(poses, seq.timestamps_s, headings)
     return dict(zip(ids, poses))
 
 
 def load_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
-               noise: NoiseConfig | None = None, all_gt: bool = False,
+               noise=None, all_gt: bool = False,
                headings: HeadingParams = HeadingParams(),
                detections: dict | None = None) -> SceneData:
-    """A scene as :func:`rzdg.datasets.scenes.read_scene` reads it, with the simulated noise
-    (:mod:`rzdg.sim.noise`; a measured detector model, :mod:`rzdg.sim.detector_model`, on the
-    whole scene at its recorded poses) and the heading correction (the geo config's
-    ``headings``, :class:`~rzdg.geo.poses.HeadingParams`) applied."""
+    """A scene as :func:`rzdg.datasets.scenes.read_scene` reads it, perturbed by ``noise`` (the
+    caller's, e.g. a :class:`rzdg.sim.noise.NoiseConfig`: its ``perturb_detections(scene)``
+    on the boxes, its ``perturb_poses(poses, frame_ids)`` on the GNSS/INS readings), and the
+    heading correction (the geo config's ``headings``, :class:`~rzdg.geo.poses.HeadingParams`)
+    applied."""
     data = read_scene(root, scene, frame_ids, pred_dir, detections, all_gt)
-    if noise is not None and noise.detector_errors:
-        simulate_scene_detections(data, load_detector_model(noise.detector_errors), noise.seed)
+    if noise is not None:
+        noise.perturb_detections(data)
     poses = scene_poses(root, scene, frame_ids, noise, headings)
     for frame in data.frames:
         frame.pose = poses[frame.frame_id]
-        if noise is not None and noise.affects_boxes_apriori:
-            frame.boxes_cam, frame.classes, frame.scores, _ = noisy_detections(
-                frame.boxes_cam, frame.classes, noise, frame.frame_id)
     return data
+
+
+def scene_noise(noise):
+    """The perturbation a caller gave: None, an object with ``perturb_detections`` /
+    ``perturb_poses`` / ``as_dict`` (:class:`rzdg.sim.noise.NoiseConfig`), or a spec string or
+    dict, parsed by :mod:`rzdg.sim.noise` (imported only then: the geo pipeline itself does not
+    depend on the simulator)."""
+    if noise is None or hasattr(noise, 'perturb_detections'):
+        return noise
+    from rzdg.sim.noise import NoiseConfig
+    return NoiseConfig.parse(noise)
 
 
 # ---------------------------------------------------------------- localization
@@ -327,7 +335,7 @@ def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None
         raise ValueError("boxes='pred' needs pred_dir or detections")
     if pred_dir is not None and not Path(pred_dir).is_dir():
         raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
-    noise_cfg = NoiseConfig.parse(noise)
+    noise_cfg = scene_noise(noise)
     cfg = load_geoloc_config(
         config, fusion=fusion, transform=transform, frame=frame, heading_q=heading_q,
         tracker=None if tracker_cfg is None else load_tracker_config(tracker_cfg))

@@ -2,10 +2,17 @@
 
 ``generate_dataset(out, preset='small', scenes=2, frames=4, seed=0, ...)`` writes a dataset;
 ``build_scene`` / ``render_frame`` give the ground truth behind the files (for tests).
+Names load their module on first use, so ``rzdg.sim.noise`` alone does not import OpenCV.
 """
-from rzdg.sim.config import SimConfig
-from rzdg.sim.generator import (Scene, build_scene, generate_dataset, make_rig, render_frame,
-                                split_scenes)
+from importlib import import_module
 
-__all__ = ['SimConfig', 'Scene', 'build_scene', 'generate_dataset', 'make_rig', 'render_frame',
-           'split_scenes']
+_HOMES = {'SimConfig': 'config', 'Scene': 'generator', 'build_scene': 'generator',
+          'generate_dataset': 'generator', 'make_rig': 'generator',
+          'render_frame': 'generator', 'split_scenes': 'generator'}
+__all__ = list(_HOMES)
+
+
+def __getattr__(name):
+    if name not in _HOMES:
+        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
+    return getattr(import_module(f'{__name__}.{_HOMES[name]}'), name)

@@ -73,6 +73,23 @@ class NoiseConfig:
     def as_dict(self) -> dict:
         return asdict(self)
 
+    def perturb_detections(self, scene) -> None:
+        """A scene's key-frame boxes (a :class:`rzdg.datasets.scenes.SceneData` read from
+        labels) as a detector would report them, in place: the measured detector model on the
+        whole scene at its recorded poses, or the a-priori box noise frame by frame."""
+        if self.detector_errors:
+            from rzdg.sim.detector_model import load_detector_model, simulate_scene_detections
+            simulate_scene_detections(scene, load_detector_model(self.detector_errors),
+                                      self.seed)
+        elif self.affects_boxes_apriori:
+            for frame in scene.frames:
+                frame.boxes_cam, frame.classes, frame.scores, _ = noisy_detections(
+                    frame.boxes_cam, frame.classes, self, frame.frame_id)
+
+    def perturb_poses(self, poses, frame_ids) -> list:
+        """GNSS/INS readings with this position and heading noise, frame by frame."""
+        return [noisy_pose(p, self, f) for p, f in zip(poses, frame_ids)]
+
     @classmethod
     def parse(cls, spec: str | dict | None) -> 'NoiseConfig | None':
         """Preset / ``key=value`` spec (see module doc) or dict -> config; None stays None."""
