@@ -18,7 +18,8 @@ def test_demo_seed_is_no_shipped_models_training_seed():
     seeds = [demo.training_seed(r) for r in records]       # CKPT.json of each release
     assert None not in seeds and 2026 in seeds
     assert demo.DEMO_SEED not in set(seeds) | set(TUNING_SEEDS)
-    assert demo.seed_problem(CKPT, demo.DEMO_SEED) == (None, None)   # the shipped detector accepts it
+    # the shipped detector accepts it
+    assert demo.seed_problem(CKPT, demo.DEMO_SEED) == (None, None)
 
 
 def test_demo_refuses_the_detectors_training_seed(tmp_path, capsys):

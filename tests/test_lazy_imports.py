@@ -18,8 +18,8 @@ def _run(code: str):
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 
-@pytest.mark.parametrize('module', ['rzdg', 'rzdg.apis', 'rzdg.geo', 'rzdg.publish', 'rzdg.tracking',
-                                    'rzdg.sim', 'rzdg.datasets.readers', 'rzdg.datasets.scenes',
+@pytest.mark.parametrize('module', ['rzdg', 'rzdg.apis', 'rzdg.geo', 'rzdg.publish',
+                                    'rzdg.tracking', 'rzdg.sim', 'rzdg.datasets.readers', 'rzdg.datasets.scenes',
                                     'rzdg.evaluation.detection_errors',
                                     'rzdg.evaluation.detection_frames'])
 def test_pure_numpy_packages_import_no_torch(module):

@@ -14,6 +14,6 @@ from rzdg.geo.pipeline import (GeoPrediction, GeoRun, SceneTracks, evaluate, fus
 __all__ = ['DEFAULT_CONFIG', 'EARTH_RADIUS_M', 'GEO_TUNING_SEED', 'FUSIONS', 'FusionParams',
            'GeoPrediction', 'GeoRun', 'SceneFrame', 'SceneTracks', 'TRANSFORMS', 'cam_to_wgs84',
            'evaluate', 'fuse_scene', 'fuse_tracklet', 'geolocalize_split', 'haversine_m',
-           'load_scene', 'localize_scene', 'load_geoloc_config', 'match_predictions', 'paper_cam_to_latlon',
-           'PAPER_CONFIG', 'prf', 'run_geoloc', 'track_scene', 'tracker_inputs',
-           'write_geo_outputs']
+           'load_scene', 'localize_scene', 'load_geoloc_config', 'match_predictions',
+           'paper_cam_to_latlon', 'PAPER_CONFIG', 'prf', 'run_geoloc', 'track_scene',
+           'tracker_inputs', 'write_geo_outputs']
