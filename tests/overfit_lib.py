@@ -115,7 +115,7 @@ CLASSES = ('road_beacon', 'barrier')
 
 
 def _frames(root, pred_dir, split):
-    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.format import RZDGRoot
     from rzdg.evaluation.detection_frames import load_frames
     return load_frames(RZDGRoot(root), split, Path(pred_dir), progress=False)
 

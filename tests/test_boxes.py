@@ -1,7 +1,7 @@
 """The box-size layouts: label h w l, mmdet3d camera l h w, checked against mmdet3d's own boxes."""
 import numpy as np
 
-from rzdg.structures.boxes import (camera_box_to_label, camera_dims_to_label,
+from rzdg.format.boxes import (camera_box_to_label, camera_dims_to_label,
                                    label_dims_to_camera, label_to_camera_box)
 
 

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import rzdg.openmmlab  # noqa: F401  (compat layer: restricted info loading)
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 from rzdg.utils.safe_pickle import TRUST_ENV, UnsafePickleError, load_pickle
 
 

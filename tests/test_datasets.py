@@ -5,7 +5,7 @@ import shutil
 import numpy as np
 import pytest
 
-from rzdg.datasets import readers as R
+import rzdg.format as R
 from rzdg.structures import frames as F
 
 

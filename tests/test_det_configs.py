@@ -94,7 +94,7 @@ def _kitti_rows(sample, lidar2cam, classes):
 def _check_prediction_files(pred_dir, outputs, infos, classes):
     """Every line of every frame's file is a distinct box the model returned for that frame."""
     lines = 0
-    from rzdg.datasets.readers import read_label
+    from rzdg.format import read_label
     for sample in outputs:
         info = infos[sample['sample_idx']]
         rows = _kitti_rows(sample, info['images']['CAM0']['lidar2cam'], classes)
@@ -143,7 +143,7 @@ def test_train_two_iterations_then_test(model, domain, sim_root, sim_checkpoint,
                                                    'wzdx_work_zones.geojson',
                                                    'wzdx_devices.geojson'}
     # per-frame predictions that tools/geoloc.py --pred reads: the model's own boxes
-    from rzdg.datasets.readers import CLASSES
+    from rzdg.format import CLASSES
     from rzdg.utils.safe_pickle import load_pickle
     infos = load_pickle(sim_root / 'rzdg_infos_val.pkl')['data_list']
     assert sorted(s['sample_idx'] for s in MODEL_OUTPUTS) == list(range(len(infos)))

@@ -264,8 +264,8 @@ def _kitti_axes_calib():
 
 
 def _objects(calib, boxes_lidar, classes, scores=None):
-    from rzdg.datasets.readers import LabelObject
-    from rzdg.evaluation.predictions import result_object
+    from rzdg.format import LabelObject
+    from rzdg.format.predictions import result_object
     from rzdg.structures.frames import lidar_boxes_to_cam
     cam = lidar_boxes_to_cam(np.array(boxes_lidar, dtype=np.float64), calib)  # x y z h w l ry
     if scores is not None:
@@ -280,8 +280,8 @@ def tiny_root(tmp_path):
     """Two key frames of one val scene written with the simulator's writers, a barrier and a
     beacon (7 and 3 LiDAR returns inside), and tools/test.py-style result files: frame 0 finds
     the beacon and a background barrier, frame 1 both objects and the same background barrier."""
-    from rzdg.evaluation.predictions import write_prediction_files
-    from rzdg.sim.writer import write_frame, write_imageset, write_sequence
+    from rzdg.format.predictions import write_prediction_files
+    from rzdg.format.writer import write_frame, write_imageset, write_sequence
     from rzdg.structures.frames import Pose
     root, pred = tmp_path / 'data', tmp_path / 'pred'
     calib = _kitti_axes_calib()

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rzdg.benchmark.geo_eval import validate_noise
-from rzdg.datasets.readers import RZDGRoot, format_label
+from rzdg.format import RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.evaluation.detection_errors import FrameBoxes, detection_error_report
 from rzdg.geo.config import load_geoloc_config

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from rzdg.benchmark.learning import TUNING_SEEDS
-from rzdg.datasets.readers import GeoObject, LabelObject, RZDGRoot, format_label
+from rzdg.format import GeoObject, LabelObject, RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.geo.confidence import (MEDIAN_CHI2_2DOF, combine, confirmed, consistency, in_fov,
                                  visibility_ratio)

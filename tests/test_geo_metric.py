@@ -114,7 +114,7 @@ def test_trained_detector_metric_equals_geoloc_on_its_files(sim_root, tmp_path):
     `tools/geoloc.py --pred` on the files RZDGKittiMetric wrote, though the detector also put
     boxes outside the image, which neither path keeps."""
     from mmengine.runner import Runner
-    from rzdg.datasets.readers import RZDGRoot, read_label
+    from rzdg.format import RZDGRoot, read_label
     from rzdg.evaluation.geo_metric import GEO_KEYS
     from rzdg.geo.pipeline import run_geoloc
     from rzdg.apis import build_test_config

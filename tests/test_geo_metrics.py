@@ -5,7 +5,7 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from rzdg.datasets.readers import GeoObject
+from rzdg.format import GeoObject
 from rzdg.geo.metrics import (evaluate_scene, haversine_m, match_predictions,
                               pairwise_haversine_m, prf, summarize)
 from rzdg.geo.paper import EARTH_RADIUS_M

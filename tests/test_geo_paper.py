@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pyproj import Geod
 
-from rzdg.datasets.readers import RZDGRoot
+from rzdg.format import RZDGRoot
 from rzdg.geo.config import PAPER_CONFIG, load_geoloc_config
 from rzdg.geo.exact import cam_to_wgs84
 from rzdg.geo.metrics import haversine_m

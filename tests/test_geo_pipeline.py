@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rzdg.datasets.readers import RZDGRoot, format_label
+from rzdg.format import RZDGRoot, format_label
 from rzdg.geo.exact import SceneFrame, cam_to_wgs84
 from rzdg.geo.fusion import SceneObservations, circular_mean_deg, fuse_tracklet, mean_pose
 from rzdg.geo.merge import MergeParams, merge_tracklets

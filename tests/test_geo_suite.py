@@ -52,7 +52,7 @@ def test_heading_spans_follow_the_course_over_ground(tmp_path):
     change between its first and last frame equals the change of the course over ground,
     computed from the positions alone."""
     from rzdg.benchmark.geo_suite import heading_spans, pipeline_config
-    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.format import RZDGRoot
     from rzdg.geo.pipeline import geolocalize_split
     from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
     from rzdg.structures.frames import ENUFrame

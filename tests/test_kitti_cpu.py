@@ -9,7 +9,7 @@ import pytest
 import torch
 from shapely.geometry import Polygon
 
-from rzdg.datasets.readers import read_label
+from rzdg.format import read_label
 from rzdg.evaluation import (KITTI_PROTOCOL, RZDG_PROTOCOL, RZDGKittiMetric, bev_overlap_cpu,
                              box3d_overlap_cpu, do_eval_cpu, eval_class_cpu, kitti_eval_cpu)
 from rzdg.evaluation.kitti_cpu import _make_clean_data

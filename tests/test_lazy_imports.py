@@ -19,7 +19,8 @@ def _run(code: str):
 
 
 @pytest.mark.parametrize('module', ['rzdg', 'rzdg.apis', 'rzdg.geo', 'rzdg.publish',
-                                    'rzdg.tracking', 'rzdg.sim', 'rzdg.datasets.readers', 'rzdg.datasets.scenes',
+                                    'rzdg.tracking', 'rzdg.sim', 'rzdg.format',
+                                    'rzdg.format.predictions', 'rzdg.datasets.scenes',
                                     'rzdg.evaluation.detection_errors',
                                     'rzdg.evaluation.detection_frames'])
 def test_pure_numpy_packages_import_no_torch(module):

@@ -223,7 +223,7 @@ class _KeepSegPredictions(Hook):
 def _metrics_from_masks(predictions, num_classes=3, ignore=255):
     """aAcc / mIoU / mAcc (%) from the predicted maps and the mask files, read with
     rzdg's reader: a confusion matrix in numpy, classes absent from the masks left out."""
-    from rzdg.datasets.readers import read_mask
+    from rzdg.format import read_mask
     conf = np.zeros((num_classes, num_classes), np.int64)
     for img_path, pred in predictions:
         gt = read_mask(str(img_path).replace('image_0', 'mask_0'))

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 from pyproj import Geod
 
-from rzdg.datasets.readers import RZDGRoot
+from rzdg.format import RZDGRoot
 from rzdg.sim import (SimConfig, build_scene, generate_dataset, make_rig, render_frame,
                       split_scenes)
 from rzdg.sim.generator import scene_start

@@ -65,7 +65,7 @@ def test_dataset_stats_json_counts_mask_pixels_per_object(tmp_path):
     labelled objects of the same frames, and the file records the sim config it describes."""
     import json
 
-    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.format import RZDGRoot
     from rzdg.sim import generate_dataset
     from tool_cli import run_tool
     root = tmp_path / 'sim'

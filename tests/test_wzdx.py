@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from rzdg.datasets.readers import RZDGRoot
+from rzdg.format import RZDGRoot
 from rzdg.geo.pipeline import GeoPrediction, GeoRun, geolocalize_split, write_geo_outputs
 from rzdg.geo.trajectory import along_cross_m, compass_direction, heading_deg
 from rzdg.geo.zones import build_zones

@@ -14,7 +14,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from rzdg.datasets.readers import RZDGFormatError, RZDGRoot
+from rzdg.format import RZDGFormatError, RZDGRoot
 from rzdg.evaluation.detection_errors import SCORE_THRESHOLDS, detection_error_report
 from rzdg.evaluation.detection_frames import load_frames
 from rzdg.evaluation.detection_matching import Matcher

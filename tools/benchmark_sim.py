@@ -22,7 +22,7 @@ from pathlib import Path  # noqa: E402
 
 from rzdg.sim.config import PRESETS, SimConfig  # noqa: E402
 from rzdg.sim.generator import build_scene, make_rig, render_frame  # noqa: E402
-from rzdg.sim.writer import write_frame  # noqa: E402
+from rzdg.format.writer import write_frame  # noqa: E402
 
 REAL_TIME_HZ = 10.0
 

@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from rzdg.datasets.check import check_dataset
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 
 
 def main(argv=None) -> int:

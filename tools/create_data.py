@@ -14,7 +14,7 @@ import argparse
 import sys
 
 from rzdg.apis import create_infos
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 
 
 def main(argv=None):

@@ -19,7 +19,7 @@ import numpy as np
 from tqdm import tqdm
 
 from rzdg.benchmark.report import PAPER_DATA as PAPER_FIGURES, mask_px_per_object
-from rzdg.datasets.readers import CLASSES, RZDGFormatError, RZDGRoot
+from rzdg.format import CLASSES, RZDGFormatError, RZDGRoot
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes
 from rzdg.utils.io import atomic_dump_json
 from rzdg.utils.provenance import git_commit, machine_description

@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 import logging
 
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 from rzdg.geo.config import DEFAULT_CONFIG, FRAMES
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS
 from rzdg.geo.metrics import MATCHERS

@@ -14,7 +14,7 @@ import argparse
 
 from rzdg.apis import build_test_config, check_splits, run_test
 from rzdg.apis.cli import add_common_args, load_kwargs, parse_common
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 
 
 def parse_args(argv=None):

@@ -13,7 +13,7 @@ import argparse
 
 from rzdg.apis import build_train_config, check_training, train_model
 from rzdg.apis.cli import add_common_args, load_kwargs, parse_common
-from rzdg.datasets.readers import RZDGFormatError
+from rzdg.format import RZDGFormatError
 from rzdg.datasets.sampler_check import GTSamplerError
 from rzdg.utils.memory_check import MemoryCheckError
 from rzdg.utils.step_cost import StepMeasurementError

@@ -12,7 +12,7 @@ from tqdm import tqdm
 from rzdg.datasets.check import check_frame
 from rzdg.datasets.gt_database import frame_gt_objects, group_by_class
 from rzdg.datasets.infos import build_frame_info, info_metainfo
-from rzdg.datasets.readers import RZDGFormatError, RZDGRoot
+from rzdg.format import RZDGFormatError, RZDGRoot
 from rzdg.utils.io import atomic_dump_pickle
 
 SPLITS = ('train', 'val', 'test')

@@ -7,7 +7,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from rzdg.datasets.readers import RZDGRoot
+from rzdg.format import RZDGRoot
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.geo.config import DEFAULT_CONFIG, load_geoloc_config
 from rzdg.geo.pipeline import evaluate, load_scene, localize_scene

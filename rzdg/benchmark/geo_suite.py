@@ -136,7 +136,7 @@ def heading_spans(root: Path, run) -> list:
     """Per published object of a run: [the change of the recorded heading between its first
     and last frame (degrees, unwrapped), its distance to the nearest GT object of its class
     (m)], rounded."""
-    from rzdg.datasets.readers import RZDGRoot
+    from rzdg.format import RZDGRoot
     from rzdg.geo.metrics import pairwise_haversine_m
     data = RZDGRoot(root)
     scenes = data.scenes()

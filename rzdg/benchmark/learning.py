@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from rzdg.format import CLASSES
 from rzdg.utils.io import atomic_dump_json
 
 # Seeds the CPU recipes and overfit tests were tuned on (0: the overfit fixture; 7: anchor
@@ -153,12 +154,12 @@ def summarise(model: str, metrics: dict, curve: dict, train_min: float,
         out['mAcc'] = metrics.get('mAcc')
         out['aAcc'] = metrics.get('aAcc')
         out['per_class'] = {c: {'IoU': metrics.get(f'IoU.{c}'), 'Acc': metrics.get(f'Acc.{c}')}
-                            for c in ('road_beacon', 'barrier', 'background')}
+                            for c in (*CLASSES, 'background')}
         return out
     for name, key in METRIC_KEYS.items():
         for level in LEVELS:
             out[f'{name}_{level}'] = {c: metrics.get(f'RZDG/{c}_{key}_{level}')
-                                      for c in ('road_beacon', 'barrier')}
+                                      for c in CLASSES}
     return out
 
 

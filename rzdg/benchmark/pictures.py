@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import RZDGRoot, read_label
+from rzdg.format import RZDGRoot, read_label
 from rzdg.structures.frames import cam_boxes_to_lidar, lidar_box_corners
 from rzdg.utils.io import atomic_path
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from rzdg.benchmark.learning import LEVELS
+from rzdg.format import CLASSES
 
 # paper, sim: moderate AP3D / APBEV at IoU 0.5 per class (Table II)
 PAPER_DET = {
@@ -32,7 +33,6 @@ PAPER_DATA = {
     'sim (CARLA)': {'road_beacon': {'objects_per_frame': 4.57},
                     'barrier': {'objects_per_frame': 3.28}},
 }
-CLASSES = ('road_beacon', 'barrier')
 
 
 def mask_px_per_object(row: dict):

@@ -1,1 +1,2 @@
-"""RZDG dataset readers (pure numpy) and OpenMMLab datasets."""
+"""RZDG datasets for OpenMMLab (detection and segmentation), their info files, checks and
+scene reading for the geo pipeline; the file format itself is :mod:`rzdg.format`."""

@@ -9,7 +9,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-from rzdg.datasets.readers import (RZDGFormatError, RZDGRoot, read_image_size, read_imageset,
+from rzdg.format import (RZDGFormatError, RZDGRoot, read_image_size, read_imageset,
                                    read_mask)
 
 _INFO_NAME = re.compile(r'rzdg_infos_(\w+)\.pkl$')

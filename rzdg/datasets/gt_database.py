@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES, RZDGRoot
+from rzdg.format import CLASSES, RZDGRoot
 from rzdg.structures.frames import points_in_lidar_boxes
 from rzdg.utils.io import atomic_write_bytes
 

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES, IGNORE_CLASS, RZDGRoot, kitti_difficulty
-from rzdg.structures.boxes import label_to_camera_box
+from rzdg.format import CLASSES, IGNORE_CLASS, RZDGRoot, kitti_difficulty
+from rzdg.format.boxes import label_to_camera_box
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes, to_homogeneous
 
 CAM_KEY = 'CAM0'

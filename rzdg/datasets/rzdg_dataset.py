@@ -10,7 +10,7 @@ from mmdet3d.registry import DATASETS
 from mmdet3d.structures import Box3DMode, CameraInstance3DBoxes, LiDARInstance3DBoxes
 
 from rzdg.datasets.infos import CAM_KEY
-from rzdg.datasets.readers import CLASSES, RZDGFormatError
+from rzdg.format import CLASSES, RZDGFormatError
 from rzdg.utils.safe_pickle import UnsafePickleError
 
 

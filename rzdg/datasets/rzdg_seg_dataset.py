@@ -2,6 +2,8 @@
 from mmseg.datasets import BaseSegDataset
 from mmseg.registry import DATASETS
 
+from rzdg.format import CLASSES
+
 
 @DATASETS.register_module()
 class RZDGSegDataset(BaseSegDataset):
@@ -10,7 +12,7 @@ class RZDGSegDataset(BaseSegDataset):
     ``ImageSets/seg_<split>.txt`` list of frame ids."""
 
     METAINFO = {
-        'classes': ('background', 'road_beacon', 'barrier'),
+        'classes': ('background', *CLASSES),   # mask values 0, 1, 2
         'palette': [(0, 0, 0), (255, 80, 0), (200, 0, 40)],
     }
 

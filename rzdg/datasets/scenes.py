@@ -9,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import (IGNORE_CLASS, GeoObject, RZDGFormatError, RZDGRoot,
+from rzdg.format import (IGNORE_CLASS, GeoObject, RZDGFormatError, RZDGRoot,
                                    read_label)
 from rzdg.structures.frames import Calibration, Pose
 

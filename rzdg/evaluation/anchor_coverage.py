@@ -56,7 +56,7 @@ def class_assigner(assigners: list, slots: list[int]) -> dict:
 
 def coverage(cfg, data_root: Path, split: str, max_frames: int) -> dict:
     """Per class, :func:`summarize` of the split's first ``max_frames`` frames."""
-    from rzdg.datasets.readers import CLASSES
+    from rzdg.format import CLASSES
     from rzdg.utils.safe_pickle import load_pickle
     infos = load_pickle(data_root / f'rzdg_infos_{split}.pkl')['data_list'][:max_frames]
     assigners = build_parts(cfg)[2]
@@ -70,7 +70,7 @@ def best_anchor_ious(cfg, infos) -> dict[str, np.ndarray]:
     class's anchor range (LiDAR x, y), by the class's assigner IoU calculator."""
     import torch
     from mmdet3d.registry import TASK_UTILS
-    from rzdg.datasets.readers import CLASSES
+    from rzdg.format import CLASSES
     generator, featmap, assigners, ranges = build_parts(cfg)
     anchors = generator.grid_anchors([featmap], device='cpu')[0]   # (..., ranges * sizes, rots, 7)
     per_range = anchors.shape[-3] // len(ranges)

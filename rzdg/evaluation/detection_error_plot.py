@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES
+from rzdg.format import CLASSES
 from rzdg.utils.io import save_figure
 
 

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES
+from rzdg.format import CLASSES
 from rzdg.evaluation.detection_matching import FP_CATEGORIES, Matcher, match_frame
 from rzdg.structures.frames import apply_transform, wrap_angle_rad
 

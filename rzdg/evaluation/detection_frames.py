@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import IGNORE_CLASS, RZDGFormatError, RZDGRoot
+from rzdg.format import IGNORE_CLASS, RZDGFormatError, RZDGRoot
 from rzdg.datasets.scenes import frame_objects, split_frames
 from rzdg.evaluation.detection_errors import FrameBoxes
 from rzdg.structures.frames import cam_boxes_to_lidar, points_in_lidar_boxes

@@ -17,9 +17,9 @@ from mmdet3d.registry import METRICS
 from mmengine.evaluator import BaseMetric
 from mmengine.logging import MMLogger
 
-from rzdg.datasets.readers import RZDGRoot
-from rzdg.evaluation.predictions import result_object
-from rzdg.structures.boxes import camera_box_to_label
+from rzdg.format import RZDGRoot
+from rzdg.format.predictions import result_object
+from rzdg.format.boxes import camera_box_to_label
 from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
 from rzdg.utils.safe_pickle import load_info
 

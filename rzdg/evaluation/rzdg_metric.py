@@ -21,9 +21,9 @@ from mmdet3d.evaluation.metrics import KittiMetric
 from mmdet3d.registry import METRICS
 
 from rzdg.evaluation.kitti_cpu import DONT_CARE, get_protocol, kitti_eval_cpu
-from rzdg.evaluation.predictions import result_object, write_prediction_files
+from rzdg.format.predictions import result_object, write_prediction_files
 from rzdg.evaluation.valid_boxes import EVAL_RANGE, evaluation_camera, valid_boxes
-from rzdg.structures.boxes import camera_dims_to_label
+from rzdg.format.boxes import camera_dims_to_label
 from rzdg.structures.frames import wrap_angle_rad
 from rzdg.utils.safe_pickle import load_info
 

@@ -8,7 +8,7 @@ from collections import defaultdict
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES
+from rzdg.format import CLASSES
 from rzdg.geo.paper import EARTH_RADIUS_M
 from rzdg.tracking.association import match
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import RZDGRoot
+from rzdg.format import RZDGRoot
 from rzdg.datasets.scenes import SceneData, read_scene, scene_key_frames
 from rzdg.geo.confidence import combine, confirmed, consistency, in_fov, visibility_ratio
 from rzdg.geo.config import confidence_params, fusion_params, load_geoloc_config

@@ -10,10 +10,11 @@ from functools import lru_cache
 
 import numpy as np
 
+from rzdg.format import CLASSES
 from rzdg.sim import raycast
 from rzdg.sim.materials import appearance_at
 
-CLASS_INDEX = {'road_beacon': 1, 'barrier': 2}
+CLASS_INDEX = {c: i + 1 for i, c in enumerate(CLASSES)}   # mask values; 0 background
 _HORIZON = np.array([205.0, 214.0, 224.0], np.float32)
 _ZENITH = np.array([95.0, 140.0, 205.0], np.float32)
 

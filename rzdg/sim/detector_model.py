@@ -41,7 +41,7 @@ from pathlib import Path
 import numpy as np
 from scipy.special import ndtr
 
-from rzdg.datasets.readers import CLASSES, RZDGFormatError
+from rzdg.format import CLASSES, RZDGFormatError
 from rzdg.evaluation.detection_errors import cell_recall
 from rzdg.geo.exact import SceneFrame
 from rzdg.structures.frames import (apply_transform, cam_boxes_to_lidar, invert_rigid,

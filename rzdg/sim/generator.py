@@ -17,6 +17,8 @@ from pathlib import Path
 
 import numpy as np
 
+from rzdg.format import CLASSES
+from rzdg.format.writer import write_frame, write_geo_gt, write_imageset, write_sequence
 from rzdg.sim import poses as ego
 from rzdg.sim.camera import CLASS_INDEX, Camera
 from rzdg.sim.config import SimConfig
@@ -24,7 +26,6 @@ from rzdg.sim.geometry import PartTable
 from rzdg.sim.labels import frame_labels
 from rzdg.sim.layout import make_layout
 from rzdg.sim.lidar import Lidar
-from rzdg.sim.writer import (write_frame, write_geo_gt, write_imageset, write_sequence)
 from rzdg.structures.frames import ENUFrame, compass_deg_to_enu_yaw_rad
 from rzdg.utils.io import atomic_dump_json
 
@@ -256,4 +257,4 @@ def generate_dataset(out, config: SimConfig | None = None, *, workers: int = 1,
         write_imageset(out, name, ids)
     return dict(out=str(out), config=config.to_dict(), scenes=results,
                 frames={k: len(v) for k, v in sets.items()},
-                boxes={c: sum(r['boxes'][c] for r in results) for c in ('road_beacon', 'barrier')})
+                boxes={c: sum(r['boxes'][c] for r in results) for c in CLASSES})

@@ -10,9 +10,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from rzdg.format import CLASSES
 from rzdg.sim import materials as mat
 
-TARGET_CLASSES = ('road_beacon', 'barrier')
+TARGET_CLASSES = CLASSES    # the labelled ones; distractors have other names
 
 
 @dataclass

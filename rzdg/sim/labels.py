@@ -16,7 +16,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from rzdg.datasets.readers import LabelObject
+from rzdg.format import LabelObject
 from rzdg.sim.geometry import box_corners
 from rzdg.sim.raycast import project_extent
 from rzdg.structures.frames import lidar_boxes_to_cam, wrap_angle_rad

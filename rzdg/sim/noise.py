@@ -21,7 +21,7 @@ from dataclasses import asdict, dataclass, fields, replace
 
 import numpy as np
 
-from rzdg.datasets.readers import CLASSES
+from rzdg.format import CLASSES
 from rzdg.structures.frames import Pose
 from rzdg.utils.shipped import shipped_path
 

@@ -6,7 +6,7 @@ road beacons, on both sides); every key frame gets the exact labels of the visib
 an oxts pose; each scene gets its ``sequences`` file and surveyed ``geo_gt`` (plus objects the
 drive never sees, to exercise ground-truth selection).  Poses can carry GNSS/INS noise (the
 paper's simulator: 20 mm, 2 degrees heading) while labels stay exact.  RZDG-Sim's geometry-only
-mode: no images or LiDAR, written by the simulator's own writer (:mod:`rzdg.sim.writer`).
+mode: no images or LiDAR, written by the simulator's own writer (:mod:`rzdg.format.writer`).
 """
 from __future__ import annotations
 
@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import LabelObject
+from rzdg.format import LabelObject
 from rzdg.sim.noise import NoiseConfig, noisy_pose
-from rzdg.sim.writer import write_frame, write_geo_gt, write_imageset, write_sequence
+from rzdg.format.writer import write_frame, write_geo_gt, write_imageset, write_sequence
 from rzdg.structures.frames import (Calibration, ENUFrame, invert_rigid,
                                     lidar_box_corners, lidar_boxes_to_cam, rot_x, rot_y, rot_z,
                                     to_homogeneous)

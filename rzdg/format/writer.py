@@ -10,7 +10,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from rzdg.datasets.readers import format_calib, format_label, format_pose
+from rzdg.format import format_calib, format_label, format_pose
 from rzdg.structures.frames import Pose
 from rzdg.utils.io import atomic_write_bytes, atomic_write_text
 

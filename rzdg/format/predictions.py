@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from rzdg.datasets.readers import LabelObject, format_label
+from rzdg.format import LabelObject, format_label
 from rzdg.utils.io import atomic_write_text
 
 # format_label's decimals: objects carry the values their result file holds, so scoring them in

@@ -1,6 +1,6 @@
 """The three box-size layouts RZDG meets, and the one place that converts between them.
 
-- KITTI label files (``label_0/*.txt``, :class:`~rzdg.datasets.readers.LabelObject`): sizes
+- KITTI label files (``label_0/*.txt``, :class:`~rzdg.format.LabelObject`): sizes
   ``h w l``; the label-order camera box ``x y z h w l ry`` (``LabelObject.box_cam``) is what
   :func:`rzdg.structures.frames.cam_boxes_to_lidar` takes;
 - mmdet3d camera boxes (infos' ``bbox_3d``, ``CameraInstance3DBoxes``, KITTI annos'
