@@ -14,7 +14,8 @@ from rzdg.format import RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.evaluation.detection_errors import FrameBoxes, detection_error_report
 from rzdg.geo.config import load_geoloc_config
-from rzdg.geo.pipeline import load_scene, run_geoloc
+from rzdg.geo.pipeline import load_scene
+from rzdg.geo.run import run_geoloc
 from rzdg.sim.detector_model import (DetectorErrorModel, draw_from_histogram,
                                      simulate_scene_detections)
 from rzdg.sim.noise import PRESETS, NoiseConfig
@@ -87,13 +88,13 @@ def _write(tmp_path, report, name='errors.json') -> str:
 
 def _run(root, path, seed=0, **kw):
     return run_geoloc(root, split='val', noise=f'detector_errors={path},seed={seed}',
-                      progress=False, **kw)
+                      progress=False, **kw).results
 
 
 def test_full_recall_and_no_false_positives_give_the_gt_result(dataset, tmp_path):
     root, _ = dataset
     path = _write(tmp_path, _edit(_base_report()))
-    gt, sim = run_geoloc(root, split='val', progress=False), _run(root, path)
+    gt, sim = run_geoloc(root, split='val', progress=False).results, _run(root, path)
     assert gt['tp'] > 20
     assert (sim['tp'], sim['fp'], sim['fn']) == (gt['tp'], gt['fp'], gt['fn'])
     # scores come from the TP histogram (0.6, 0.8), not the labels' 1.0
@@ -103,7 +104,7 @@ def test_full_recall_and_no_false_positives_give_the_gt_result(dataset, tmp_path
 
 def test_a_never_detected_share_of_a_half_halves_the_recall(dataset, tmp_path):
     root, _ = dataset
-    gt = run_geoloc(root, split='val', progress=False)
+    gt = run_geoloc(root, split='val', progress=False).results
     path = _write(tmp_path, _edit(_base_report(), never=0.5))
     ratios = [_run(root, path, seed)['recall'] / gt['recall'] for seed in range(3)]
     assert 0.35 < np.mean(ratios) < 0.65
@@ -162,7 +163,7 @@ def test_repeating_phantoms_become_persistent_false_objects(dataset, tmp_path):
                 config=plain)
     stay = _run(root, _write(tmp_path, _edit(base, fp_per_frame=2.0, fp_repeat=1.0), 'b.json'),
                 config=plain)
-    gt = run_geoloc(root, split='val', progress=False, config=plain)
+    gt = run_geoloc(root, split='val', config=plain, progress=False).results
     # single-frame phantoms rarely chain into a track (neighbours inside the tracker's gate)
     assert stay['fp'] >= 20 and stay['fp'] >= 3 * once['fp']
     # real objects stay found, but not all: a phantom fixed inside the tracker's gate of a real
@@ -201,8 +202,8 @@ def test_seeded_reproducible_and_named_errors(dataset, tmp_path):
         NoiseConfig.parse(f'detector_errors={path},miss_prob=0.1')
     assert Path(PRESETS['pointpillars']['detector_errors']).is_file()
     with pytest.raises(ValueError, match='not of predictions'):
-        run_geoloc(root, split='val', pred_dir=dataset[1], noise=f'detector_errors={path}',
-                   progress=False)
+        run_geoloc(root, split='val', source=dataset[1], noise=f'detector_errors={path}',
+                   progress=False).results
 
 
 def test_histogram_draws_follow_the_counts():

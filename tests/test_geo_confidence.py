@@ -17,7 +17,8 @@ from rzdg.geo.confidence import (MEDIAN_CHI2_2DOF, combine, confirmed, consisten
 from rzdg.geo.config import (GEO_TUNING_SEED, PAPER_CONFIG, confidence_params,
                              load_geoloc_config)
 from rzdg.geo.exact import SceneFrame
-from rzdg.geo.pipeline import GeoPrediction, run_geoloc
+from rzdg.geo.pipeline import GeoPrediction
+from rzdg.geo.run import BoxSource, run_geoloc
 from rzdg.geo.poses import HeadingParams
 from rzdg.geo.sweep import reweighted, sweep_min_confidence, sweep_weights
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
@@ -152,13 +153,14 @@ def _no_filter():
 
 def test_filter_removes_persistent_weak_false_positives_and_keeps_objects(drive, tmp_path):
     root, detections, phantoms = drive
-    unfiltered = run_geoloc(root, split='val', detections=detections, config=_no_filter(),
-                            progress=False)
+    unfiltered = run_geoloc(root, split='val', source=BoxSource.in_memory(detections),
+                            config=_no_filter(), progress=False).results
     n_phantoms = sum(len(p) for p in phantoms.values())
     # without the filter the phantoms become objects: the test has something to remove
     assert unfiltered['fp'] >= n_phantoms and unfiltered['recall'] >= 0.9
-    res = run_geoloc(root, split='val', detections=detections, progress=False,
-                     out=tmp_path / 'results.json', geojson=tmp_path / 'objects.geojson')
+    result = run_geoloc(root, split='val', source=BoxSource.in_memory(detections), progress=False)
+    result.write(json=tmp_path / 'results.json', geojson=tmp_path / 'objects.geojson')
+    res = result.results
     assert res['fp'] == 0
     assert res['tp'] == unfiltered['tp'] and res['recall'] >= 0.9     # no true object lost
     assert res['num_unconfirmed'] == unfiltered['num_predictions'] - res['num_predictions']
@@ -172,8 +174,8 @@ def test_filter_removes_persistent_weak_false_positives_and_keeps_objects(drive,
     assert len(objects) == res['num_predictions']
     assert all({'confidence', 'visibility', 'consistency'} <= set(o) for o in objects)
     # the paper's pipeline publishes every track, as the paper
-    paper = run_geoloc(root, split='val', detections=detections, config=PAPER_CONFIG,
-                       progress=False)
+    paper = run_geoloc(root, split='val', source=BoxSource.in_memory(detections),
+                       config=PAPER_CONFIG, progress=False).results
     assert paper['num_unconfirmed'] == 0 and paper['min_confidence'] is None
 
 

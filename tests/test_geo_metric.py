@@ -45,11 +45,13 @@ def test_geo_metric_on_ground_truth_equals_run_geoloc(sim_root, box_type):
     """GT boxes through the metric (as LiDAR or camera predictions, at the prediction files'
     precision) give exactly what the pipeline gives from the labels."""
     from rzdg.evaluation.geo_metric import GEO_KEYS
-    from rzdg.geo.pipeline import run_geoloc
+    from rzdg.geo.config import load_geoloc_config
+    from rzdg.geo.run import run_geoloc
     metric = _metric(sim_root, transform='exact', threshold_m=1.0, all_gt=False)
     metric.process({}, _samples(sim_root, box_type=box_type))
     result = metric.evaluate(size=2)
-    want = run_geoloc(sim_root, split='val', boxes='gt', transform='exact', progress=False)
+    want = run_geoloc(sim_root, split='val', config=load_geoloc_config(None, transform='exact'),
+                      progress=False).results
     assert want['tp'] > 0
     for key in GEO_KEYS:
         if key in ('mean_error_m', 'median_error_m') and box_type == 'lidar':
@@ -116,7 +118,7 @@ def test_trained_detector_metric_equals_geoloc_on_its_files(sim_root, tmp_path):
     from mmengine.runner import Runner
     from rzdg.format import RZDGRoot, read_label
     from rzdg.evaluation.geo_metric import GEO_KEYS
-    from rzdg.geo.pipeline import run_geoloc
+    from rzdg.geo.run import run_geoloc
     from rzdg.apis import build_test_config
     pred_dir = tmp_path / 'predictions'
     cfg = build_test_config(REPO / CONFIG, REPO / CHECKPOINT, data_root=sim_root,
@@ -127,7 +129,7 @@ def test_trained_detector_metric_equals_geoloc_on_its_files(sim_root, tmp_path):
     runner.register_hook(raw)
     metrics = runner.test()
 
-    want = run_geoloc(sim_root, split='val', pred_dir=pred_dir, progress=False)
+    want = run_geoloc(sim_root, split='val', source=pred_dir, progress=False).results
     assert want['tp'] + want['fp'] > 0
     for key in GEO_KEYS:
         assert metrics[f'geo/{key}'] == want[key], key

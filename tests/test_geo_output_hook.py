@@ -11,7 +11,7 @@ from mmengine.model import BaseModel
 from mmengine.runner import Runner
 from torch.utils.data import Dataset
 
-import rzdg.geo.pipeline
+import rzdg.geo.run
 import rzdg.openmmlab  # noqa: F401  (registers the hook and the metric)
 from rzdg.engine.geo_output_hook import OUTPUT_FILES, GeoOutputHook
 from rzdg.publish.wzdx_spec import device_feed_errors, work_zone_feed_errors
@@ -64,9 +64,9 @@ def _runner(sim_root, work_dir, loop):
 def test_hook_writes_the_metrics_run_once_tracked(sim_root, tmp_path, monkeypatch, loop,
                                                   folder):
     calls = []
-    split = rzdg.geo.pipeline.geolocalize_split
-    monkeypatch.setattr(rzdg.geo.pipeline, 'geolocalize_split',
-                        lambda *a, **k: calls.append(1) or split(*a, **k))
+    run_split = rzdg.geo.run.run_geoloc
+    monkeypatch.setattr(rzdg.geo.run, 'run_geoloc',
+                        lambda *a, **k: calls.append(1) or run_split(*a, **k))
     runner = _runner(sim_root, tmp_path, loop)
     metrics = runner.test() if loop == 'test' else runner.val()
     assert len(calls) == 1                      # the metric's run; the hook tracked nothing

@@ -12,7 +12,7 @@ from rzdg.geo.config import PAPER_CONFIG, load_geoloc_config
 from rzdg.geo.exact import cam_to_wgs84
 from rzdg.geo.metrics import haversine_m
 from rzdg.geo.paper import camera_latlon, paper_rect_to_latlon
-from rzdg.geo.pipeline import run_geoloc
+from rzdg.geo.run import run_geoloc
 from rzdg.sim import SimConfig, build_scene, make_rig
 from rzdg.sim.poses import make_calibration, sensor_to_enu
 from rzdg.structures.frames import Pose, consecutive_motion, rot_z
@@ -249,9 +249,9 @@ def test_without_ego_motion_compensation_tracks_fragment(paper_rig_drive):
     (2.1 per object, F1 0.415); on tuning seeds 0 / 7 / 11 (3 scenes each) 2.7 / 2.9 / 4.0
     per object."""
     cfg = load_geoloc_config(PAPER_CONFIG)
-    with_ego = run_geoloc(paper_rig_drive, split='all', config=cfg, progress=False)
+    with_ego = run_geoloc(paper_rig_drive, split='all', config=cfg, progress=False).results
     cfg['tracker']['ego_motion_compensation'] = False
-    without = run_geoloc(paper_rig_drive, split='all', config=cfg, progress=False)
+    without = run_geoloc(paper_rig_drive, split='all', config=cfg, progress=False).results
     assert with_ego['num_predictions'] <= 1.1 * with_ego['num_gt']
     assert without['num_predictions'] >= 1.8 * without['num_gt']
     assert without['f1'] <= with_ego['f1'] - 0.3

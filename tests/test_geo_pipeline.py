@@ -19,7 +19,8 @@ from rzdg.geo.merge import MergeParams, merge_tracklets
 from rzdg.geo.metrics import haversine_m
 from rzdg.sim.noise import NoiseConfig, noisy_detections, noisy_pose
 from rzdg.geo.paper import camera_latlon, paper_cam_to_latlon
-from rzdg.geo.pipeline import GeoPrediction, run_geoloc
+from rzdg.geo.pipeline import GeoPrediction
+from rzdg.geo.run import BoxSource, run_geoloc
 from rzdg.geo.poses import (HeadingParams, correct_headings, course_heading_bias_deg,
                              heading_noise_rad, smooth_poses)
 from rzdg.sim.synth import SynthConfig, synth_calibration, write_synthetic_dataset
@@ -245,12 +246,14 @@ def test_world_frame_keeps_static_objects_where_sensor_frame_splits_them():
     uncompensated['tracker']['ego_motion_compensation'] = False
     with tempfile.TemporaryDirectory() as tmp:
         write_synthetic_dataset(tmp, cfg)
-        world = run_geoloc(tmp, split='all', progress=False, heading_q=0.0)
+        world = run_geoloc(tmp, split='all', config=load_geoloc_config(None, heading_q=0.0),
+                           progress=False).results
         # the paper's tracker and sensor frame with our fusion and transform
-        sensor = run_geoloc(tmp, split='all', config=uncompensated, fusion='robust',
-                            transform='exact', progress=False, heading_q=0.0)
-        compensated = run_geoloc(tmp, split='all', config=PAPER_CONFIG, fusion='robust',
-                                 transform='exact', progress=False, heading_q=0.0)
+        ours = dict(fusion='robust', transform='exact', heading_q=0.0)
+        sensor = run_geoloc(tmp, split='all', config=load_geoloc_config(uncompensated, **ours),
+                            progress=False).results
+        compensated = run_geoloc(tmp, split='all', config=load_geoloc_config(PAPER_CONFIG, **ours),
+                                 progress=False).results
         assert sensor['settings']['frame'] == 'sensor'
     assert world['fp'] == 0 and world['recall'] > 0.8
     assert sensor['num_predictions'] > 2 * world['num_predictions']  # fragmented tracks
@@ -265,7 +268,7 @@ def test_frames_without_boxes(dataset, tmp_path):
         label.write_text('')
     for track in (empty / 'training' / 'track_0').glob('*.txt'):
         track.write_text('')
-    res = run_geoloc(empty, split='all', progress=False)
+    res = run_geoloc(empty, split='all', progress=False).results
     assert res['num_predictions'] == 0 and res['num_gt'] == 0 and res['f1'] == 0.0
 
 
@@ -318,38 +321,43 @@ def test_noise_is_seeded_per_frame():
 # ------------------------------------------------------------------ end to end
 def test_closure_noise_free(dataset):
     root, info = dataset
-    res = run_geoloc(root, split='all', progress=False)
+    res = run_geoloc(root, split='all', progress=False).results
     assert res['fp'] == 0 and res['recall'] >= 0.9
     assert res['max_error_m'] < 0.01  # noise-free: every found object within 1 cm
-    res = run_geoloc(root, split='all', tracker_cfg=one_hit_tracker(), progress=False)
+    res = run_geoloc(root, split='all', config=load_geoloc_config(None, tracker=one_hit_tracker()),
+                     progress=False).results
     assert (res['fp'], res['fn']) == (0, 0) and res['max_error_m'] < 0.01
     assert res['num_gt'] == sum(len(s['seen_ids']) for s in info.values())
     assert set(res['per_scene']) == set(info)
     # the paper's pipeline (sensor-frame AB3DMOT with ego-motion compensation at 2 Hz key
     # frames, LF, eqs. (1)-(7) from the camera) finds every object too, within the sphere's and
     # the ignored mounting yaw's error; eq. (2) as printed mirrors those on the right
-    paper = run_geoloc(root, split='all', config=PAPER_CONFIG, progress=False)
+    paper = run_geoloc(root, split='all', config=PAPER_CONFIG, progress=False).results
     assert (paper['settings']['fusion'], paper['settings']['transform']) == ('lf', 'paper')
     assert paper['f1'] >= 0.95
-    printed = run_geoloc(root, split='all', config=PAPER_CONFIG, transform='paper_printed',
-                         progress=False)
+    printed = run_geoloc(root, split='all',
+                         config=load_geoloc_config(PAPER_CONFIG, transform='paper_printed'),
+                         progress=False).results
     assert printed['f1'] < 0.5 * paper['f1']
 
 
 def test_splits_and_ground_truth_selection(dataset, tmp_path, caplog):
     root, info = dataset
-    val = run_geoloc(root, split='val', tracker_cfg=one_hit_tracker(), progress=False)
+    val = run_geoloc(root, split='val', config=load_geoloc_config(None, tracker=one_hit_tracker()),
+                     progress=False).results
     val_scenes = [s for s, v in info.items() if v['split'] == 'val']
     assert sorted(val['per_scene']) == sorted(val_scenes)
-    full = run_geoloc(root, split='val', tracker_cfg=one_hit_tracker(), all_gt=True,
-                      progress=False)
+    full = run_geoloc(root, split='val', config=load_geoloc_config(None, tracker=one_hit_tracker()),
+                      all_gt=True, progress=False).results
     unseen = sum(len(info[s]['object_ids']) - len(info[s]['seen_ids']) for s in val_scenes)
     assert unseen > 0 and full['fn'] == val['fn'] + unseen
     copy = tmp_path / 'no_track'
     shutil.copytree(root, copy)
     shutil.rmtree(copy / 'training' / 'track_0')
-    with caplog.at_level(logging.INFO, logger='rzdg.geo.pipeline'):
-        res = run_geoloc(copy, split='val', tracker_cfg=one_hit_tracker(), progress=False)
+    with caplog.at_level(logging.INFO, logger='rzdg.geo.run'):
+        res = run_geoloc(copy, split='val',
+                         config=load_geoloc_config(None, tracker=one_hit_tracker()),
+                         progress=False).results
     assert res['fn'] == full['fn'] and 'no track_0' in caplog.text
 
 
@@ -363,8 +371,8 @@ def test_predictions_folder_gives_the_same_result(dataset, tmp_path):
         for o in objs:
             o.score = 0.9
         (pred_dir / f'{frame_id}.txt').write_text(''.join(format_label(o) for o in objs))
-    a = run_geoloc(root, split='val', progress=False)
-    b = run_geoloc(root, split='val', pred_dir=pred_dir, progress=False)
+    a = run_geoloc(root, split='val', progress=False).results
+    b = run_geoloc(root, split='val', source=pred_dir, progress=False).results
     assert (a['tp'], a['fp'], a['fn']) == (b['tp'], b['fp'], b['fn'])
     assert b['settings']['boxes'] == 'pred'
     # the same objects in memory (as RZDGGeoMetric passes them) give the folder's result
@@ -372,12 +380,16 @@ def test_predictions_folder_gives_the_same_result(dataset, tmp_path):
     for objs in detections.values():
         for o in objs:
             o.score = 0.9
-    c = run_geoloc(root, split='val', detections=detections, progress=False)
+    c = run_geoloc(root, split='val', source=BoxSource.in_memory(detections),
+                   progress=False).results
     assert c['settings']['boxes'] == 'pred'
     for key in ('tp', 'fp', 'fn', 'f1', 'mean_error_m', 'objects'):
         assert c[key] == b[key], key
-    with pytest.raises(ValueError, match='not both'):
-        run_geoloc(root, split='val', pred_dir=pred_dir, detections=detections, progress=False)
+    # one source per run, of a known kind (a dict by mistake is refused, naming the kinds)
+    with pytest.raises(TypeError, match='a box source is None, a prediction folder or a Box'):
+        run_geoloc(root, split='val', source=detections, progress=False)
+    with pytest.raises(FileNotFoundError, match='prediction folder not found'):
+        run_geoloc(root, split='val', source=tmp_path / 'nowhere', progress=False)
 
 
 def _geoloc_main():
@@ -420,10 +432,10 @@ def test_pipeline_needs_no_torch_or_openmmlab(dataset):
         "            raise ModuleNotFoundError(name)\n"
         "sys.meta_path.insert(0, Block())\n"
         "sys.modules['mmdet3d'] = None  # rzdg/__init__ skips the OpenMMLab registration\n"
-        "from rzdg.geo.pipeline import run_geoloc\n"
+        "from rzdg.geo.run import run_geoloc\n"
         f"r = run_geoloc({str(root)!r}, split='val', progress=False)\n"
         "assert 'torch' not in sys.modules\n"
-        "print('F1', r['f1'])\n")
+        "print('F1', r.results['f1'])\n")
     proc = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
                           cwd=REPO, timeout=120)
     assert proc.returncode == 0, proc.stderr

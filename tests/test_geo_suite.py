@@ -53,7 +53,8 @@ def test_heading_spans_follow_the_course_over_ground(tmp_path):
     computed from the positions alone."""
     from rzdg.benchmark.geo_suite import heading_spans, pipeline_config
     from rzdg.format import RZDGRoot
-    from rzdg.geo.pipeline import geolocalize_split
+    from rzdg.geo.config import load_geoloc_config
+    from rzdg.geo.run import run_geoloc
     from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
     from rzdg.structures.frames import ENUFrame
     import numpy as np
@@ -61,8 +62,9 @@ def test_heading_spans_follow_the_course_over_ground(tmp_path):
     write_synthetic_dataset(root, SynthConfig(num_scenes=1, frames_per_scene=40, seed=3,
                                               max_curvature_per_m=0.004, splits=('val',),
                                               roll_pitch_amp_deg=0.0))
-    run = geolocalize_split(root, split='val', config=pipeline_config('paper_wa'),
-                            fusion='wa', progress=False)
+    run = run_geoloc(root, split='val',
+                     config=load_geoloc_config(pipeline_config('paper_wa'), fusion='wa'),
+                     progress=False)
     spans = heading_spans(root, run)
     assert len(spans) == len(run.predictions) > 5
     data = RZDGRoot(root)

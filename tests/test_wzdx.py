@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from rzdg.format import RZDGRoot
-from rzdg.geo.pipeline import GeoPrediction, GeoRun, geolocalize_split, write_geo_outputs
+from rzdg.geo.pipeline import GeoPrediction
+from rzdg.geo.run import GeoResult, run_geoloc
 from rzdg.geo.trajectory import along_cross_m, compass_direction, heading_deg
 from rzdg.geo.zones import build_zones
 from rzdg.publish.wzdx import (WZDxInputError, WZDxOptions, build_feeds, write_feeds,
@@ -268,13 +269,13 @@ def test_an_invalid_feed_is_never_written(feeds, tmp_path):
 
 def test_refused_feeds_leave_no_output_at_all(feeds, tmp_path):
     preds, _, _ = feeds
-    run = GeoRun(dict(threshold_m=1.0, f1=0.0), preds, {},
-                 {'s': _trajectory([(20.0, 0.0), (-60.0, 0.0)])})
+    run = GeoResult(dict(threshold_m=1.0, f1=0.0), preds, {},
+                    {'s': _trajectory([(20.0, 0.0), (-60.0, 0.0)])})
     with pytest.raises(WZDxInputError, match='^vehicle_impact: '):
-        write_geo_outputs(run, out=tmp_path / 'r.json', geojson=tmp_path / 'o.geojson',
-                          wzdx=tmp_path / 'wz.geojson', wzdx_options=dict(vehicle_impact='shut'))
+        run.write(json=tmp_path / 'r.json', geojson=tmp_path / 'o.geojson',
+                  wzdx=tmp_path / 'wz.geojson', wzdx_options=dict(vehicle_impact='shut'))
     assert list(tmp_path.iterdir()) == []
-    write_geo_outputs(run, out=tmp_path / 'r.json', wzdx_devices=tmp_path / 'dev.geojson')
+    run.write(json=tmp_path / 'r.json', wzdx_devices=tmp_path / 'dev.geojson')
     assert sorted(p.name for p in tmp_path.iterdir()) == ['dev.geojson', 'r.json']
 
 
@@ -290,7 +291,7 @@ def dataset(tmp_path_factory):
 def test_road_event_direction_is_the_ego_heading(dataset):
     """Each zone's direction is the compass quadrant of the ego's GNSS/INS heading where the
     vehicle passed the zone's middle device."""
-    run = geolocalize_split(dataset, split='all', progress=False)
+    run = run_geoloc(dataset, split='all', progress=False)
     feeds = build_feeds(run.predictions, build_zones(run.predictions), run.trajectories)
     data = RZDGRoot(dataset)
     events = feeds.work_zone_feed['features']

@@ -30,7 +30,7 @@ from rzdg.benchmark.demo import (DEFAULT, DEMO_CHECKPOINT, DEMO_CONFIG, DEMO_SEE
                                  WZDX_DEVICES, WZDX_WORK_ZONES, geolocalize_all, make_data,
                                  run_detector, seed_problem)
 from rzdg.benchmark.readme_tables import demo_table
-from rzdg.geo.pipeline import run_geoloc
+from rzdg.geo.run import run_geoloc
 from rzdg.utils.io import atomic_dump_json
 
 
@@ -74,10 +74,11 @@ def main(argv=None):
                                 label=f'{name} (trained)')
     print('\nGeo-localization on RZDG-Sim demo scenes, precision / recall / F1 at 1 m:')
     print(demo_table(rows))
-    best = run_geoloc(root, split='all', config=DEFAULT,
-                      out=out / 'results.json', geojson=out / 'objects.geojson',
-                      plot=out / 'map.png', wzdx=out / WZDX_WORK_ZONES,
-                      wzdx_devices=out / WZDX_DEVICES, progress=False)
+    result = run_geoloc(root, split='all', config=DEFAULT, progress=False)
+    result.write(json=out / 'results.json', geojson=out / 'objects.geojson',
+                 plot=out / 'map.png', wzdx=out / WZDX_WORK_ZONES,
+                 wzdx_devices=out / WZDX_DEVICES)
+    best = result.results
     atomic_dump_json(out / 'table.json', rows)
     if args.record is not None:
         from rzdg.utils.provenance import git_commit, machine_description

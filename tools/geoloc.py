@@ -19,11 +19,11 @@ import argparse
 import logging
 
 from rzdg.format import RZDGFormatError
-from rzdg.geo.config import DEFAULT_CONFIG, FRAMES
+from rzdg.geo.config import DEFAULT_CONFIG, FRAMES, load_geoloc_config
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS
 from rzdg.geo.metrics import MATCHERS
 from rzdg.datasets.scenes import SPLITS
-from rzdg.geo.pipeline import run_geoloc
+from rzdg.geo.run import run_geoloc
 from rzdg.publish.wzdx import WZDxOptions
 from rzdg.publish.wzdx_spec import ENUMS
 
@@ -143,15 +143,15 @@ def main(argv=None) -> dict:
 
 
 def _run(args) -> dict:
-    return run_geoloc(
-        args.data, split=args.split, boxes='pred' if args.pred else 'gt', pred_dir=args.pred,
-        config=args.config, fusion=args.fusion, transform=args.transform, frame=args.frame,
-        threshold_m=args.threshold_m, all_gt=args.all_gt,
-        noise=args.noise, matcher=args.matcher, class_agnostic=args.class_agnostic,
-        heading_q=args.heading_q,
-        out=args.out, geojson=args.geojson, plot=args.plot, zone_link_m=args.zone_link_m,
-        progress=not args.quiet, wzdx=args.wzdx, wzdx_devices=args.wzdx_devices,
-        wzdx_options=wzdx_options(args))
+    config = load_geoloc_config(args.config, fusion=args.fusion, transform=args.transform,
+                                frame=args.frame, heading_q=args.heading_q)
+    result = run_geoloc(args.data, args.split, args.pred, config, args.noise,
+                        threshold_m=args.threshold_m, all_gt=args.all_gt, matcher=args.matcher,
+                        class_agnostic=args.class_agnostic, progress=not args.quiet)
+    result.write(json=args.out, geojson=args.geojson, plot=args.plot, wzdx=args.wzdx,
+                 wzdx_devices=args.wzdx_devices, wzdx_options=wzdx_options(args),
+                 zone_link_m=args.zone_link_m)
+    return result.results
 
 
 if __name__ == '__main__':

@@ -7,7 +7,7 @@ import json
 from pathlib import Path
 
 from rzdg.geo.config import load_geoloc_config
-from rzdg.geo.pipeline import run_geoloc
+from rzdg.geo.run import run_geoloc
 from rzdg.sim import generate_dataset
 from rzdg.utils.shipped import CHECKOUT as REPO
 
@@ -71,8 +71,8 @@ def geolocalize_all(root: Path, split: str = 'all', pred_dir=None,
     for label, noise in sources:
         for fusion in FUSIONS:
             for transform in TRANSFORMS:
-                res = run_geoloc(root, split=split, pred_dir=pred_dir, noise=noise,
-                                 fusion=fusion, transform=transform, progress=False)
+                config = load_geoloc_config(None, fusion=fusion, transform=transform)
+                res = run_geoloc(root, split, pred_dir, config, noise, progress=False).results
                 rows.append(dict(boxes=label, fusion=fusion, transform=transform,
                                  **{k: res[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp',
                                                         'fn', 'mean_error_m')}))

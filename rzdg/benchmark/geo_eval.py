@@ -10,7 +10,8 @@ import numpy as np
 from rzdg.format import RZDGRoot
 from rzdg.datasets.scenes import scene_key_frames
 from rzdg.geo.config import DEFAULT_CONFIG, load_geoloc_config
-from rzdg.geo.pipeline import evaluate, load_scene, localize_scene
+from rzdg.geo.metrics import evaluate
+from rzdg.geo.pipeline import load_scene, localize_scene
 from rzdg.geo.poses import HeadingParams
 from rzdg.sim.noise import NoiseConfig
 

@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 
 from rzdg.benchmark.learning import TUNING_SEEDS
-from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG
+from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
 
 # Evaluation seeds of the suite: not tuning seeds, not the learning benchmark's (2026) or the
 # demo's (2027)
@@ -66,8 +66,8 @@ CONDITIONS = {
         bar_pipeline='default'),
 }
 
-# name -> (config file, changes to its sections, overrides of
-# rzdg.geo.pipeline.geolocalize_split); the variants measure the causes of the differences
+# name -> (config file, changes to its sections, overrides through
+# rzdg.geo.config.load_geoloc_config); the variants measure the causes of the differences
 PIPELINES = {
     'default': (DEFAULT_CONFIG, {}, {}),
     # ours without the heading bias removal (rzdg/geo/poses.py): what the course over ground buys
@@ -119,11 +119,11 @@ def make_drives(root: Path, condition: str, seed: int, scenes: int, frames: int,
 def score_drives(root: Path, pipelines=tuple(PIPELINES), spans: bool = False) -> dict:
     """Per pipeline, P / R / F1 @ 1 m (and per class F1) of the GT boxes of ``root``; with
     ``spans``, SPAN_PIPELINE's objects' (heading span, error) pairs (:func:`heading_spans`)."""
-    from rzdg.geo.pipeline import geolocalize_split
+    from rzdg.geo.run import run_geoloc
     rows = {}
     for name in pipelines:
-        run = geolocalize_split(root, split='all', boxes='gt', config=pipeline_config(name),
-                                progress=False, **PIPELINES[name][2])
+        config = load_geoloc_config(pipeline_config(name), **PIPELINES[name][2])
+        run = run_geoloc(root, 'all', config=config, progress=False)
         r = run.results
         rows[name] = {**{k: _rounded(r[k]) for k in ROW_KEYS},
                       'per_class_f1': {c: _rounded(m['f1']) for c, m in r['per_class'].items()}}
@@ -181,7 +181,6 @@ def span_summary(per_seed: dict) -> list:
 
 def pipeline_config(name: str) -> dict:
     """The geo config of a suite pipeline: its file with its section changes applied."""
-    from rzdg.geo.config import load_geoloc_config
     path, changes, _ = PIPELINES[name]
     cfg = load_geoloc_config(path)
     for section, values in changes.items():

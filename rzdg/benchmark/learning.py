@@ -166,15 +166,11 @@ def summarise(model: str, metrics: dict, curve: dict, train_min: float,
 def geo_rows(data: Path, pred_dir: Path | None) -> dict:
     """Geo-localization P / R / F1 at 1 m of the val split: the default pipeline and the
     paper's last-frame (LF) and weighted-average (WA) fusions; GT boxes when no ``pred_dir``."""
-    from rzdg.geo import run_geoloc
+    from rzdg.geo import load_geoloc_config, run_geoloc
     rows = {}
     for name, fusion in (('default', None), ('lf', 'lf'), ('wa', 'wa')):
-        kwargs = dict(split='val', progress=False)
-        if fusion is not None:
-            kwargs['fusion'] = fusion
-        if pred_dir is not None:
-            kwargs['pred_dir'] = pred_dir
-        res = run_geoloc(data, **kwargs)
+        res = run_geoloc(data, 'val', pred_dir, load_geoloc_config(None, fusion=fusion),
+                         progress=False).results
         rows[name] = {k: round(float(res[k]), 4) for k in ('precision', 'recall', 'f1')}
         rows[name]['mean_error_m'] = res.get('mean_error_m')
         rows[name]['per_class'] = {

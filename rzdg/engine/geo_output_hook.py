@@ -44,7 +44,6 @@ class GeoOutputHook(Hook):
 
     def _write(self, runner, evaluator, name: str) -> list[Path]:
         from rzdg.evaluation.geo_metric import RZDGGeoMetric
-        from rzdg.geo.pipeline import write_geo_outputs
         if not is_main_process():
             return []
         runs = [m.last_run for m in evaluator.metrics
@@ -57,9 +56,9 @@ class GeoOutputHook(Hook):
         for k, run in enumerate(runs):
             folder = Path(runner.work_dir) / self.out_dir / name
             folder = folder / f'metric_{k}' if len(runs) > 1 else folder
-            write_geo_outputs(run, wzdx_options=self.wzdx_options, zone_link_m=self.zone_link_m,
-                              zone_buffer_m=self.zone_buffer_m,
-                              **{key: folder / OUTPUT_FILES[key] for key in self.outputs})
+            run.write(wzdx_options=self.wzdx_options, zone_link_m=self.zone_link_m,
+                      zone_buffer_m=self.zone_buffer_m,
+                      **{key: folder / OUTPUT_FILES[key] for key in self.outputs})
             written = ', '.join(OUTPUT_FILES[key] for key in self.outputs)
             runner.logger.info(f'GeoOutputHook: wrote {written} to {folder}')
             folders.append(folder)

@@ -6,7 +6,7 @@ local->global transform of :mod:`rzdg.geo` against the surveyed positions. The b
 ``RZDGKittiMetric`` scores and writes to its prediction files (:mod:`rzdg.evaluation.valid_boxes`,
 the detector's evaluated view), so ``tools/geoloc.py --pred`` on the files gives these numbers.
 A split without geo ground truth is skipped with a log line. The metric writes nothing: it keeps
-its last run (``last_run``, a :class:`~rzdg.geo.pipeline.GeoRun`), which ``GeoOutputHook`` writes.
+its last run (``last_run``, a :class:`~rzdg.geo.run.GeoResult`), which ``GeoOutputHook`` writes.
 """
 from __future__ import annotations
 
@@ -49,13 +49,14 @@ class RZDGGeoMetric(BaseMetric):
         super().__init__(collect_device=collect_device, prefix=prefix)
         self.data_root = data_root
         self.ann_file = osp.join(data_root, ann_file)   # an absolute ann_file stays as it is
-        self.geo_options = {k: v for k, v in dict(
-            config=config, fusion=fusion, transform=transform, frame=frame,
-            tracker_cfg=tracker_cfg).items() if v is not None}
+        from rzdg.geo.config import load_geoloc_config
+        # the geo config with this metric's overrides, built once
+        self.geo_config = load_geoloc_config(config, fusion=fusion, transform=transform,
+                                             frame=frame, tracker=tracker_cfg)
         self.threshold_m, self.all_gt, self.score_thr = threshold_m, all_gt, score_thr
         self.pcd_limit_range = tuple(pcd_limit_range)
         self.default_cam_key = default_cam_key
-        self.last_run = None     # the GeoRun of the last evaluation (None: skipped / none yet)
+        self.last_run = None     # the GeoResult of the last evaluation (None: skipped / none yet)
 
     def process(self, data_batch, data_samples: Sequence[dict]) -> None:
         """Keep each frame's predictions (LiDAR or camera boxes, scores, labels) on the CPU."""
@@ -66,7 +67,7 @@ class RZDGGeoMetric(BaseMetric):
                 for key in ('bboxes_3d', 'scores_3d', 'labels_3d')}))
 
     def compute_metrics(self, results: list) -> dict:
-        from rzdg.geo.pipeline import geolocalize_split
+        from rzdg.geo.run import BoxSource, run_geoloc
         logger = MMLogger.get_current_instance()
         self.last_run = None
         infos = load_info(self.ann_file)
@@ -84,9 +85,9 @@ class RZDGGeoMetric(BaseMetric):
         if non_finite:
             logger.warning(f'geo-evaluation: {non_finite} predicted boxes with '
                            'non-finite values dropped')
-        self.last_run = geolocalize_split(self.data_root, split=split, detections=detections,
-                                          threshold_m=self.threshold_m, all_gt=self.all_gt,
-                                          progress=False, **self.geo_options)
+        self.last_run = run_geoloc(self.data_root, split, BoxSource.in_memory(detections),
+                                   self.geo_config, threshold_m=self.threshold_m,
+                                   all_gt=self.all_gt, progress=False)
         geo = self.last_run.results
         logger.info('geo-localization @%.2f m: P %.3f  R %.3f  F1 %.3f  (TP %d, FP %d, FN %d)'
                     % (self.threshold_m, geo['precision'], geo['recall'], geo['f1'],

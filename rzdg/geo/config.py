@@ -35,11 +35,29 @@ def _read(path: Path) -> dict:
     return {k: v for k, v in namespace.items() if k in SECTIONS}
 
 
+class GeoLocConfig(dict):
+    """A geo-localization config: its sections (``tracker``, ``merge``, ``fusion``,
+    ``transform``, ``headings``, ``confidence``) as keys, also readable as attributes
+    (``cfg.tracker``). Built by :func:`load_geoloc_config` (or :meth:`load`) from
+    ``configs/geoloc/*.py`` or a dict, validated, with any overrides applied."""
+
+    def __getattr__(self, name):
+        if name in SECTIONS and name in self:
+            return self[name]
+        raise AttributeError(f'{type(self).__name__} has no section {name!r}')
+
+    @classmethod
+    def load(cls, source=None, **overrides) -> 'GeoLocConfig':
+        return load_geoloc_config(source, **overrides)
+
+
 def load_geoloc_config(source=None, fusion: str | None = None, transform: str | None = None,
-                       frame: str | None = None, tracker: dict | None = None,
-                       heading_q: float | None = None) -> dict:
+                       frame: str | None = None, tracker=None,
+                       heading_q: float | None = None) -> GeoLocConfig:
     """The sections of a config file (``None``: ``configs/geoloc/default.py``) or of a dict,
-    with the command-line style overrides applied. Returns a fresh dict."""
+    with the command-line style overrides applied: the fusion and transform methods, the
+    tracking frame, a tracker section (dict or config file, :func:`load_tracker_config`) and the
+    heading smoothing. Returns a fresh :class:`GeoLocConfig`."""
     cfg = copy.deepcopy(dict(source)) if isinstance(source, dict) else \
         _read(Path(source) if source is not None else DEFAULT_CONFIG)
     missing = [s for s in SECTIONS if s not in cfg]
@@ -52,13 +70,14 @@ def load_geoloc_config(source=None, fusion: str | None = None, transform: str | 
     if frame is not None:
         cfg['transform']['tracking_frame'] = frame
     if tracker is not None:
-        cfg['tracker'] = copy.deepcopy(dict(tracker))
+        from rzdg.tracking.config import load_tracker_config
+        cfg['tracker'] = load_tracker_config(tracker)
     if heading_q is not None:
         cfg['headings']['smooth_q'] = float(heading_q)
     if cfg['transform'].get('tracking_frame') not in FRAMES:
         raise ValueError(f"transform.tracking_frame must be one of {FRAMES}, got "
                          f"{cfg['transform'].get('tracking_frame')!r}")
-    return cfg
+    return GeoLocConfig(cfg)
 
 
 def fusion_params(cfg: dict):

@@ -122,3 +122,19 @@ def summarize(per_scene: dict, threshold_m: float) -> dict:
         for cls, c in sorted(counts.items(), key=lambda kv: str(kv[0])) if cls is not None}
     result['per_scene'] = scenes
     return result
+
+
+def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
+             matcher: str = 'hungarian', class_agnostic: bool = False) -> dict:
+    """``{scene: [GeoPrediction]}`` vs ``{scene: [GeoObject]}`` (scenes without ground truth
+    are left out) -> metrics; also fills each prediction's ``matched_gt_id`` / ``error_m``."""
+    per_scene = {}
+    for scene, gts in ground_truth.items():
+        if gts is None:
+            continue
+        preds = predictions.get(scene, [])
+        matches = evaluate_scene(preds, gts, threshold_m, matcher, class_agnostic)
+        for p, g, d in matches:
+            preds[p].matched_gt_id, preds[p].error_m = gts[g].object_id, d
+        per_scene[scene] = (preds, gts, matches)
+    return summarize(per_scene, threshold_m)

@@ -2,32 +2,29 @@
 tracklet -> confidence (objects confirmed by evidence) -> WGS84 -> evaluation against surveyed
 objects.
 
-:func:`run_geoloc` is the whole thing (``tools/geoloc.py``, ``RZDGGeoMetric`` and
-``make demo`` call it); :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, simulated
+:func:`rzdg.geo.run.run_geoloc` is the whole thing on a split (``tools/geoloc.py``,
+``RZDGGeoMetric`` and ``make demo`` call it); here are its per-scene steps, :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, simulated
 noise from the caller, e.g. :class:`rzdg.sim.noise.NoiseConfig`), :func:`track_scene`,
-:func:`fuse_scene` (together :func:`localize_scene`) and :func:`evaluate` are its steps (the
-benchmark times them).  Needs numpy / scipy / filterpy / pyproj / shapely only; neither the
+:func:`fuse_scene` (together :func:`localize_scene`); :func:`rzdg.geo.metrics.evaluate`
+scores them (the benchmark times the steps).  Needs numpy / scipy / filterpy / pyproj / shapely only; neither the
 simulator nor OpenCV is imported.
 """
 from __future__ import annotations
 
 import logging
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from rzdg.format import RZDGRoot
-from rzdg.datasets.scenes import SceneData, read_scene, scene_key_frames
+from rzdg.datasets.scenes import SceneData, read_scene
 from rzdg.geo.confidence import combine, confirmed, consistency, in_fov, visibility_ratio
 from rzdg.geo.config import confidence_params, fusion_params, load_geoloc_config
 from rzdg.geo.exact import SceneFrame
 from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet,
                              observation_enu, observation_sigma_m)
 from rzdg.geo.merge import MergeParams, merge_tracklets
-from rzdg.geo.metrics import evaluate_scene, summarize
 from rzdg.geo.poses import HeadingParams, correct_headings
-from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
 
 logger = logging.getLogger(__name__)
@@ -252,159 +249,3 @@ def localize_scene(scene: SceneData, config: dict | None = None,
     if not scene.frames:
         return []
     return fuse_scene(track_scene(scene, config), config, confirm)
-
-
-# ---------------------------------------------------------------- evaluation
-def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
-             matcher: str = 'hungarian', class_agnostic: bool = False) -> dict:
-    """``{scene: [GeoPrediction]}`` vs ``{scene: [GeoObject]}`` (scenes without ground truth
-    are left out) -> metrics; also fills each prediction's ``matched_gt_id`` / ``error_m``."""
-    per_scene = {}
-    for scene, gts in ground_truth.items():
-        if gts is None:
-            continue
-        preds = predictions.get(scene, [])
-        matches = evaluate_scene(preds, gts, threshold_m, matcher, class_agnostic)
-        for p, g, d in matches:
-            preds[p].matched_gt_id, preds[p].error_m = gts[g].object_id, d
-        per_scene[scene] = (preds, gts, matches)
-    return summarize(per_scene, threshold_m)
-
-
-@dataclass
-class GeoRun:
-    """One split's geo-localization in memory, what every output is written from:
-    ``results`` (:func:`run_geoloc`'s dict), the published ``predictions`` in scene order,
-    ``ground_truth`` (``{scene: [GeoObject] | None}``) and ``trajectories`` (``{scene: (M, 2)
-    lat/lon of the key frames}``)."""
-
-    results: dict
-    predictions: list[GeoPrediction]
-    ground_truth: dict
-    trajectories: dict
-
-
-def run_geoloc(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
-               fusion: str | None = None, transform: str | None = None,
-               frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
-               all_gt: bool = False, noise=None, matcher: str = 'hungarian',
-               class_agnostic: bool = False, heading_q: float | None = None, out=None,
-               geojson=None, plot=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0,
-               progress: bool = True, detections: dict | None = None, wzdx=None,
-               wzdx_devices=None, wzdx_options=None) -> dict:
-    """Geo-localize a split of a dataset, evaluate it and write the outputs asked for
-    (:func:`write_geo_outputs`); returns the results dict of :func:`geolocalize_split`."""
-    run = geolocalize_split(root, split, boxes, pred_dir, config, fusion, transform, frame,
-                            tracker_cfg, threshold_m, all_gt, noise, matcher, class_agnostic,
-                            heading_q, progress, detections)
-    write_geo_outputs(run, out=out, geojson=geojson, plot=plot, wzdx=wzdx,
-                      wzdx_devices=wzdx_devices, wzdx_options=wzdx_options,
-                      zone_link_m=zone_link_m, zone_buffer_m=zone_buffer_m)
-    return run.results
-
-
-def geolocalize_split(root, split: str = 'val', boxes: str = 'gt', pred_dir=None, config=None,
-                      fusion: str | None = None, transform: str | None = None,
-                      frame: str | None = None, tracker_cfg=None, threshold_m: float = 1.0,
-                      all_gt: bool = False, noise=None, matcher: str = 'hungarian',
-                      class_agnostic: bool = False, heading_q: float | None = None,
-                      progress: bool = True, detections: dict | None = None) -> GeoRun:
-    """Geo-localize a split of a dataset and evaluate it, in memory.
-
-    ``boxes='gt'`` uses the labels, ``boxes='pred'`` (or just ``pred_dir``) the KITTI-format
-    predictions ``<pred_dir>/<frame>.txt``, ``detections`` the same in memory
-    (``{frame id: [LabelObject with score]}``, as RZDGGeoMetric passes them); ``noise`` (spec
-    string, dict or :class:`NoiseConfig`) perturbs them.  ``config``: a geo-localization config
-    (``configs/geoloc/*.py`` path or dict; None: ``default.py``); ``fusion``, ``transform``,
-    ``frame`` (tracking frame), ``tracker_cfg`` (the ``tracker`` section, a dict or a config
-    path) and ``heading_q`` (:mod:`rzdg.geo.poses`; 0: raw, as the paper) override it.
-    The run's ``results`` dict holds ``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``,
-    ``mean_error_m``, ``threshold_m``, ``per_class``, ``per_scene``, ``objects`` (each with
-    its confidence), ``num_unconfirmed`` (objects below ``min_confidence``, neither published
-    nor evaluated), ...
-    """
-    from tqdm import tqdm
-
-    if pred_dir is not None or detections is not None:
-        boxes = 'pred'
-    if boxes not in ('gt', 'pred'):
-        raise ValueError(f"boxes must be 'gt' or 'pred', got {boxes!r}")
-    if pred_dir is not None and detections is not None:
-        raise ValueError('give pred_dir or detections, not both')
-    if boxes == 'pred' and pred_dir is None and detections is None:
-        raise ValueError("boxes='pred' needs pred_dir or detections")
-    if pred_dir is not None and not Path(pred_dir).is_dir():
-        raise FileNotFoundError(f'{pred_dir}: prediction folder not found')
-    noise_cfg = scene_noise(noise)
-    cfg = load_geoloc_config(
-        config, fusion=fusion, transform=transform, frame=frame, heading_q=heading_q,
-        tracker=None if tracker_cfg is None else load_tracker_config(tracker_cfg))
-    headings = HeadingParams.from_dict(cfg['headings'])
-    data = RZDGRoot(root)
-    scenes = scene_key_frames(data, split, pred_dir, detections)
-    if not scenes:
-        logger.warning('no key frames with %s in split %r of %s',
-                       'labels' if boxes == 'gt' else 'predictions', split, root)
-    evidence = confidence_params(cfg)
-    predictions, ground_truth, trajectories, num_frames, num_unconfirmed = {}, {}, {}, 0, 0
-    for scene, frame_ids in tqdm(scenes.items(), desc='geo-localization', unit='scene',
-                                 disable=not progress):
-        data_scene = load_scene(data, scene, frame_ids, pred_dir, noise_cfg, all_gt,
-                                headings, detections)
-        for note in data_scene.notes:
-            logger.info(note)
-        num_frames += len(frame_ids)
-        candidates = localize_scene(data_scene, cfg, confirm=False)
-        predictions[scene] = confirmed(candidates, evidence)
-        num_unconfirmed += len(candidates) - len(predictions[scene])
-        ground_truth[scene] = data_scene.gt
-        trajectories[scene] = np.array([[f.pose.lat_deg, f.pose.lon_deg]
-                                        for f in data_scene.frames])
-    results = evaluate(predictions, ground_truth, threshold_m, matcher, class_agnostic)
-    all_preds = [p for s in sorted(predictions) for p in predictions[s]]
-    results.update(
-        num_scenes=len(scenes), num_evaluated_scenes=len(results['per_scene']),
-        num_frames=num_frames, num_predictions=len(all_preds),
-        num_unconfirmed=num_unconfirmed, min_confidence=evidence.min_confidence,
-        num_gt=sum(len(g) for g in ground_truth.values() if g is not None),
-        settings=dict(data=str(root), split=split, boxes=boxes,
-                      pred_dir=None if pred_dir is None else str(pred_dir),
-                      fusion=cfg['fusion']['method'], transform=cfg['transform']['method'],
-                      frame=cfg['transform']['tracking_frame'], matcher=matcher,
-                      class_agnostic=class_agnostic, all_gt=all_gt,
-                      noise=None if noise_cfg is None else noise_cfg.as_dict(),
-                      heading_q=headings.smooth_q, config=cfg),
-        objects=[p.properties() for p in all_preds])
-    return GeoRun(results, all_preds, ground_truth, trajectories)
-
-
-def write_geo_outputs(run: GeoRun, out=None, geojson=None, plot=None, wzdx=None,
-                      wzdx_devices=None, wzdx_options=None, zone_link_m: float = 15.0,
-                      zone_buffer_m: float = 1.0):
-    """Write, atomically, those outputs of a run given a path: ``out`` (results JSON),
-    ``geojson`` (objects, zones, ground truth), ``plot`` (PNG map), ``wzdx`` / ``wzdx_devices``
-    (WZDx 4.2 Work Zone / Device Feed, :mod:`rzdg.publish.wzdx`, with ``wzdx_options``).
-    Returns the :class:`~rzdg.publish.wzdx.WZDxFeeds` when a feed was asked for."""
-    from rzdg.utils.io import atomic_dump_json
-    results, preds, threshold_m = run.results, run.predictions, run.results['threshold_m']
-    zones, feeds = None, None
-    if geojson or plot or wzdx or wzdx_devices:
-        from rzdg.geo.zones import build_zones
-        zones = build_zones(preds, zone_link_m, zone_buffer_m)
-    if wzdx or wzdx_devices:   # built and validated first: a refused feed leaves no output
-        from rzdg.publish.wzdx import build_feeds
-        feeds = build_feeds(preds, zones, run.trajectories, wzdx_options)
-    if out:
-        atomic_dump_json(out, results)
-    if geojson:
-        from rzdg.geo.zones import to_geojson
-        gt = {s: g for s, g in run.ground_truth.items() if g is not None}
-        atomic_dump_json(geojson, to_geojson(preds, zones, gt))
-    if plot:
-        from rzdg.geo.plot import plot_map
-        plot_map(plot, preds, run.ground_truth, zones, run.trajectories, threshold_m,
-                 title=f"F1@{threshold_m:g}m = {results['f1']:.3f}")
-    if feeds is not None:
-        from rzdg.publish.wzdx import write_feeds
-        write_feeds(feeds, wzdx, wzdx_devices)
-    return feeds

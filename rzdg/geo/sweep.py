@@ -15,7 +15,7 @@ from dataclasses import replace
 import numpy as np
 
 from rzdg.geo.confidence import combine
-from rzdg.geo.pipeline import evaluate
+from rzdg.geo.metrics import evaluate
 
 METRIC_KEYS = ('precision', 'recall', 'f1', 'tp', 'fp', 'fn')
 
