@@ -1,6 +1,9 @@
-"""The ``main`` of a script under tools/, loaded from its file (the tools are scripts, not a
-package the tests should import through)."""
+"""The scripts under tools/ as the tests run them: ``run_tool`` as ``python tools/<name>.py
+ARGS`` would (its ``__main__``; returns the exit status), ``tool_main`` for a ``main`` whose
+return value a test reads; both from the file (the tools are scripts, not a package)."""
 import importlib.util
+import runpy
+import sys
 from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
@@ -12,3 +15,18 @@ def tool_main(name: str):
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
     return module.main
+
+
+def run_tool(name: str, argv=()):
+    """The tool's exit status: 0 when it ends normally (or exits with None), else its
+    ``SystemExit`` code (an int, or the message of ``raise SystemExit('error: ...')``)."""
+    path = REPO / 'tools' / f'{name}.py'
+    saved = sys.argv
+    sys.argv = [str(path), *map(str, argv)]
+    try:
+        runpy.run_path(str(path), run_name='__main__')
+    except SystemExit as exc:
+        return 0 if exc.code is None else exc.code
+    finally:
+        sys.argv = saved
+    return 0

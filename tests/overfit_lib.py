@@ -1,4 +1,4 @@
-"""Overfit runs for tests/test_overfit.py: a reduced model trained on a tiny labelled fixture
+"""Overfit runs for tests/overfit/test_overfit.py: a reduced model trained on a tiny labelled fixture
 until it reproduces its labels, then evaluated on the same frames with tools/test.py."""
 from __future__ import annotations
 

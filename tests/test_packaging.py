@@ -23,6 +23,10 @@ def test_nothing_imports_tools_and_tools_do_not_edit_sys_path():
     edits = [str(p.relative_to(REPO)) for p in _sources('tools')
              if 'sys.path.insert' in p.read_text()]
     assert edits == []
+    # tests run tools through tests/cli_lib.py alone
+    loaders = [str(p.relative_to(REPO)) for p in _sources('tests')
+               if "'tools'" in p.read_text() and 'spec_from_file_location' in p.read_text()]
+    assert loaders == ['tests/cli_lib.py']
 
 
 def test_the_wheel_ships_the_configs_and_runs_from_them(tmp_path):

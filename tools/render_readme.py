@@ -5,7 +5,7 @@
 Every block between ``<!-- rzdg:begin NAME -->`` and ``<!-- rzdg:end NAME -->`` (lines of their
 own) is replaced by what NAME's renderer gives from its JSON, and the README rewritten
 atomically. ``--check`` writes nothing and exits 1 with a unified diff of each block that
-differs from its JSON (tests/test_readme_tables.py runs it); a broken marker exits 2.
+differs from its JSON (tests/benchmark/test_readme_tables.py runs it); a broken marker exits 2.
 """
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """The constant-velocity Kalman filter of :mod:`rzdg.tracking.motion` for all tracks at once.
 
 Same model and AB3DMOT yaw handling as :class:`~rzdg.tracking.motion.ConstantVelocityKF`
-(filterpy, the reference; ``tests/test_tracking.py`` checks equality to 1e-9), in vectorised
+(filterpy, the reference; ``tests/tracking/test_tracking.py`` checks equality to 1e-9), in vectorised
 numpy.  F, Q, R and P0 couple each centre coordinate only with its own velocity, so P stays
 block diagonal: per track, 7 variances of the measured states, 3 position-velocity
 covariances and 3 velocity variances, packed with the state in one row; predict and update are

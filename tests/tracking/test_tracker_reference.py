@@ -1,7 +1,7 @@
 """The tracker's outputs on recorded runs stay bit-identical: deterministic drives of noisy,
 flickering and duplicated detections of both classes (with false positives), tracked with the
 default and the paper's settings, against tests/data/tracker_reference.json, which the
-tracker of commit b3a6d23 wrote (``python tests/test_tracker_reference.py --write`` rewrites
+tracker of commit b3a6d23 wrote (``python tests/tracking/test_tracker_reference.py --write`` rewrites
 it: only for an intended change of behaviour, said in the commit)."""
 import json
 import sys
@@ -13,7 +13,7 @@ from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG
 from rzdg.tracking.config import load_tracker_config
 from rzdg.tracking.tracker import RZDGTracker
 
-REFERENCE = Path(__file__).resolve().parent / 'data' / 'tracker_reference.json'
+REFERENCE = Path(__file__).resolve().parents[1] / 'data' / 'tracker_reference.json'
 CLASSES = ('road_beacon', 'barrier')
 
 

@@ -8,9 +8,9 @@ import pytest
 
 from rzdg.benchmark import readme as readme_blocks
 from rzdg.benchmark import readme_tables
-from tool_cli import run_tool
+from cli_lib import run_tool
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 README = REPO / 'README.md'
 
 
@@ -186,9 +186,9 @@ def test_suite_times_are_recorded_merged_and_rendered(tmp_path):
     assert rows[3].startswith('| `make test` (2 workers) | 5 min 1 s | 390 passed, 2 skipped |')
     assert len(rows) == 4                        # no measurements recorded: no second table
     record_duration(out, 'make_test', 1.0, repo=REPO, passed=1, measured={
-        'tests/test_overfit.py::t[barrier]': {'matched': {'barrier': 0.96}, 'train_s': 142.04}})
+        'tests/overfit/test_overfit.py::t[barrier]': {'matched': {'barrier': 0.96}, 'train_s': 142.04}})
     rows = readme_tables.suite_times_table(json.loads(out.read_text())).split('\n')
-    assert rows[-1] == ('| `tests/test_overfit.py::t[barrier]` | matched.barrier 0.96, '
+    assert rows[-1] == ('| `tests/overfit/test_overfit.py::t[barrier]` | matched.barrier 0.96, '
                         'train_s 142 |')
     with pytest.raises(ValueError, match='key'):
         record_duration(out, 'make_lint', 1.0)

@@ -5,7 +5,7 @@ labels, depth and size priors, 2D / 3D projections, keypoint encoding and yaw ag
 It must fail when a convention breaks. To see it once by hand, train on labels whose boxes sit
 at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
-    RZDG_OVERFIT_BREAK=smoke_depth pytest tests/test_overfit_smoke.py    # must fail
+    RZDG_OVERFIT_BREAK=smoke_depth pytest tests/overfit/test_overfit_smoke.py    # must fail
 """
 import json
 import os
@@ -21,10 +21,10 @@ BREAK = overfit_break()
 pytestmark = [pytest.mark.slow, pytest.mark.skipif(
     os.environ.get('RZDG_SMOKE_OVERFIT') != '1',
     reason='#19: passes in 434 s but puts make test over 10 min; run by hand with '
-           'RZDG_SMOKE_OVERFIT=1 pytest tests/test_overfit_smoke.py')]
+           'RZDG_SMOKE_OVERFIT=1 pytest tests/overfit/test_overfit_smoke.py')]
 
 # DLA-34 levels 4 ... 128 wide (GN of 4 groups), batch 2, Adam lr 5e-3 annealed to 0 by a
-# cosine, seed 0, one thread. Measured with tests/overfit_trial.py
+# cosine, seed 0, one thread. Measured with tests/overfit/overfit_trial.py
 # (benchmarks/results/smoke_overfit_trials.json, 2 jobs on the 2 cores): 2,000 iterations mod
 # APBEV 53.6 / 57.0 in 419 s (lr 3e-3: 50.7 / 53.8; half width at lr 3e-3: 47.0 / 62.8 in
 # 860 s); within 0.5 m it matches 68 % / 61 %, short of the other bar.

@@ -1,6 +1,5 @@
 """Geo-localization pipeline: fusion definitions, merging, zones, noise, ground-truth selection,
 end-to-end closure on synthetic scenes, the CLI and its outputs."""
-import importlib.util
 import json
 import logging
 import shutil
@@ -12,6 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cli_lib import tool_main
 from rzdg.format import RZDGRoot, format_label
 from rzdg.geo.exact import SceneFrame, cam_to_wgs84
 from rzdg.geo.fusion import SceneObservations, circular_mean_deg, fuse_tracklet, mean_pose
@@ -29,7 +29,7 @@ from rzdg.structures.frames import ENUFrame, Pose
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
 from rzdg.tracking.tracker import Tracklet
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ORIGINS = [(48.7665, 11.4258), (-33.8688, 151.2093), (10.0, 179.9996)]
 
 
@@ -392,20 +392,13 @@ def test_predictions_folder_gives_the_same_result(dataset, tmp_path):
         run_geoloc(root, split='val', source=tmp_path / 'nowhere', progress=False)
 
 
-def _geoloc_main():
-    spec = importlib.util.spec_from_file_location('geoloc_cli', REPO / 'tools' / 'geoloc.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main
-
-
 def test_cli_writes_json_geojson_png(dataset, tmp_path, capsys):
     root, _ = dataset
     out = tmp_path / 'out'
-    _geoloc_main()(['--data', str(root), '--split', 'all', '--boxes', 'gt',
-                    '--noise', 'detector+sim_pose', '--out', str(out / 'results.json'),
-                    '--geojson', str(out / 'objects.geojson'), '--plot', str(out / 'map.png'),
-                    '--quiet'])
+    tool_main('geoloc')(['--data', str(root), '--split', 'all', '--boxes', 'gt',
+                         '--noise', 'detector+sim_pose', '--out', str(out / 'results.json'),
+                         '--geojson', str(out / 'objects.geojson'),
+                         '--plot', str(out / 'map.png'), '--quiet'])
     table = capsys.readouterr().out
     assert 'precision' in table and 'road_beacon' in table
     res = json.loads((out / 'results.json').read_text())

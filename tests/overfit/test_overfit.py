@@ -5,7 +5,7 @@ bottoms, class order and image / mask alignment agree end to end through mmengin
 The PointPillars test must fail when a convention breaks. To see it once by hand, train on
 labels with l and w swapped (the evaluation keeps the true ones):
 
-    RZDG_OVERFIT_BREAK=swap_lw pytest tests/test_overfit.py    # must fail on barriers
+    RZDG_OVERFIT_BREAK=swap_lw pytest tests/overfit/test_overfit.py    # must fail on barriers
 """
 import pytest
 

@@ -94,7 +94,7 @@ def test_sampler_check_names_the_min_points_filter_that_empties_a_class(tmp_path
 
 
 def test_train_stops_on_an_emptied_sampler_class_before_the_runner(tmp_path, monkeypatch):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root = _small_root(tmp_path / 'data')
     monkeypatch.setattr(memory_check, 'measure_step_cost', _must_not_measure)
     code = run_tool('train', [REAL, '--data-root', root, '--work-dir', tmp_path / 'work'])
@@ -175,7 +175,7 @@ def test_train_stops_when_the_step_does_not_fit_and_proceeds_when_it_does(
     """An injected batch-1 measurement (the measuring itself: the test below) against a faked
     MemAvailable: 0.1 GiB stops before the Runner, 1000 GiB reaches it, --force skips."""
     import rzdg.apis.train
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root = _small_root(tmp_path / 'data', barrier_difficulty=0)
     measured = []
     monkeypatch.setattr(memory_check, 'measure_step_cost',
@@ -204,7 +204,7 @@ def test_train_stops_when_the_step_does_not_fit_and_proceeds_when_it_does(
 
 @needs_cpu_only
 def test_train_uses_cpu_step_json_when_it_has_the_config(tmp_path, monkeypatch):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root = _small_root(tmp_path / 'data', barrier_difficulty=0)
     monkeypatch.setattr(memory_check, 'measure_step_cost', _must_not_measure)
     monkeypatch.setenv(memory_check.MEM_AVAILABLE_ENV, '0.1')

@@ -306,7 +306,7 @@ def tiny_root(tmp_path):
 
 
 def test_analyze_detections_cli_end_to_end(tiny_root, tmp_path):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root, pred = tiny_root
     out, png = tmp_path / 'errors.json', tmp_path / 'errors.png'
     assert run_tool('analyze_detections', ['--data', root, '--pred', pred, '--json', out,
@@ -337,7 +337,7 @@ def test_analyze_detections_cli_end_to_end(tiny_root, tmp_path):
 
 def test_analyze_detections_names_a_missing_or_malformed_result_file(tiny_root, tmp_path,
                                                                      capsys):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root, pred = tiny_root
     args = ['--data', str(root), '--pred', str(pred), '--json', str(tmp_path / 'e.json'),
             '--no-progress']

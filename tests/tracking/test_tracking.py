@@ -11,7 +11,7 @@ from rzdg.tracking.association import bev_iou
 from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.preprocess import nms_bev, suppress_duplicates
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def box(x, y=0.0, z=0.0, l=1.0, w=1.0, h=1.0, yaw=0.0):

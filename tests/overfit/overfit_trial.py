@@ -1,10 +1,10 @@
-"""One overfit run outside the suite, to tune tests/test_overfit_smoke.py or
-tests/test_overfit_mvxnet.py: the reduced SMOKE (overfit_lib.small_smoke) or MVXNet
+"""One overfit run outside the suite, to tune tests/overfit/test_overfit_smoke.py or
+tests/overfit/test_overfit_mvxnet.py: the reduced SMOKE (overfit_lib.small_smoke) or MVXNet
 (overfit_lib.small_mvxnet) on the overfit fixture, its matched shares and APs as JSON.
 
-    python tests/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
+    python tests/overfit/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
         --batch 2 --json OUT.json
-    python tests/overfit_trial.py --model mvxnet --fixture DIR --iters 500 --lr 3e-3 \
+    python tests/overfit/overfit_trial.py --model mvxnet --fixture DIR --iters 500 --lr 3e-3 \
         --scale 320 180 --json OUT.json
 
 ``--fixture`` is an overfit fixture (overfit_lib.overfit_fixture; written there if missing).
@@ -14,7 +14,7 @@ import json
 import sys
 from pathlib import Path
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 sys.path[:0] = [str(REPO), str(REPO / 'tests')]
 
 
@@ -41,7 +41,7 @@ def main(argv=None) -> int:
     from rzdg.utils.provenance import git_commit, machine_description
     if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
         overfit_fixture(args.fixture)
-    command = 'python tests/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None else argv)
+    command = 'python tests/overfit/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None else argv)
     work_root = args.work_dir or REPO / 'work_dirs' / f'overfit_{args.model}'
     if args.model == 'mvxnet':
         name = f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'

@@ -1,12 +1,12 @@
 """RZDG-Sim: generated data is in the RZDG format and agrees with the geometry it came from."""
 import hashlib
-import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 from pyproj import Geod
 
+from cli_lib import tool_main
 from rzdg.format import RZDGRoot
 from rzdg.sim import (SimConfig, build_scene, generate_dataset, make_rig, render_frame,
                       split_scenes)
@@ -164,16 +164,8 @@ def test_same_seed_same_bytes_other_seed_differs(dataset, tmp_path):
         (out / 'training/lidar/000000.bin').read_bytes()
 
 
-def _make_sim_main():
-    spec = importlib.util.spec_from_file_location(
-        'make_sim', Path(__file__).resolve().parents[1] / 'tools' / 'make_sim.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main
-
-
 def test_cli_and_existing_output_is_protected(tmp_path):
-    main = _make_sim_main()
+    main = tool_main('make_sim')
     (tmp_path / 'foreign.txt').write_text('keep me')
     assert main(['--out', str(tmp_path), '--preset', 'small', '--no-progress']) == 2
     assert (tmp_path / 'foreign.txt').read_text() == 'keep me'

@@ -94,7 +94,7 @@ def test_every_gpu_recipe_has_a_cpu_recipe_with_the_same_model(model):
 def test_release_record_comes_from_the_results_json(tmp_path):
     """tools/publish_model.py --record: float16 weights plus a .json with the run's command,
     seed and metrics from the results file; a missing model entry fails before any write."""
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     ckpt = tmp_path / 'iter_2.pth'
     torch.save({'state_dict': {'w': torch.ones(3), 'n': torch.tensor(2)},
                 'meta': {'iter': 2}}, ckpt)
@@ -195,7 +195,7 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
 
 
 def test_anchor_coverage_json_records_seed_commit_and_machine(tmp_path):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     from rzdg.utils.io import atomic_dump_pickle
     box = np.array([[10.0, 1.0, -1.95, 1.6, 0.3, 1.0, 0.0]])
     atomic_dump_pickle(tmp_path / 'rzdg_infos_train.pkl',

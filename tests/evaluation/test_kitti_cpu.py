@@ -16,7 +16,7 @@ from rzdg.evaluation.kitti_cpu import _make_clean_data
 from rzdg.structures.frames import (Calibration, cam_boxes_to_lidar, lidar_box_corners,
                                     to_homogeneous)
 
-DATA = Path(__file__).parent / 'data' / 'kitti_eval'
+DATA = Path(__file__).resolve().parents[1] / 'data' / 'kitti_eval'
 CASE = json.loads((DATA / 'mmdet3d_test_case.json').read_text())
 # camera-rect <- LiDAR as a pure axis permutation: BEV geometry maps rigidly between the frames
 AXES = Calibration(P0=np.array([[721.5, 0, 609.6, 0], [0, 721.5, 172.9, 0], [0, 0, 1, 0]]),

@@ -20,7 +20,7 @@ from rzdg.tracking import ConstantVelocityKF, KFParams, RZDGTracker
 from rzdg.tracking.batch_kf import BatchedCVKF
 from cli_lib import tool_main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 SPHERE = Geod(a=6_372_800.0, f=0)   # the paper's sphere, an independent oracle
 
 

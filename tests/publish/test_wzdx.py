@@ -21,7 +21,7 @@ from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 from rzdg.structures.frames import ENUFrame
 from cli_lib import tool_main
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 ORIGIN = (48.7665, 11.4258)
 DATE = '2026-12-17T10:00:00Z'
 

@@ -11,7 +11,7 @@ from rzdg.benchmark.geo_suite import (BAR_F1, CONDITIONS, PIPELINES, SUITE_SEEDS
                                       rerun_check)
 from rzdg.benchmark.learning import TUNING_SEEDS
 
-GEO_JSON = Path(__file__).resolve().parents[1] / 'benchmarks' / 'results' / 'geo.json'
+GEO_JSON = Path(__file__).resolve().parents[2] / 'benchmarks' / 'results' / 'geo.json'
 
 
 @pytest.fixture(scope='module')

@@ -6,10 +6,10 @@ from pathlib import Path
 
 from rzdg.benchmark import demo
 from rzdg.benchmark.learning import TUNING_SEEDS
-from tool_cli import run_tool
+from cli_lib import run_tool
 
 CKPT = Path(demo.DEMO_CHECKPOINT)
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 
 def test_demo_seed_is_no_shipped_models_training_seed():

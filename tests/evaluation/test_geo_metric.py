@@ -4,40 +4,14 @@ import shutil
 from pathlib import Path
 
 import pytest
-import torch
 from mmengine.hooks import Hook
 
 import rzdg.openmmlab  # noqa: F401  (registers the metric)
+from geo_metric_lib import geo_metric, gt_samples
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 CONFIG = 'configs/pointpillars_rzdg_sim_cpu.py'
 CHECKPOINT = 'checkpoints/pointpillars_rzdg_sim_cpu.pth'
-
-
-def _samples(sim_root, split='val', box_type='lidar'):
-    """The split's ground-truth boxes dressed up as a detector's predictions."""
-    from mmdet3d.structures import CameraInstance3DBoxes, LiDARInstance3DBoxes
-    with open(sim_root / f'rzdg_infos_{split}.pkl', 'rb') as f:
-        infos = pickle.load(f)['data_list']
-    samples = []
-    for idx, info in enumerate(infos):
-        inst = [i for i in info['instances'] if i['bbox_label_3d'] >= 0]
-        if box_type == 'lidar':
-            boxes = LiDARInstance3DBoxes(torch.tensor([i['bbox_3d_lidar'] for i in inst]))
-        else:
-            boxes = CameraInstance3DBoxes(torch.tensor([i['bbox_3d'] for i in inst]))
-        samples.append(dict(sample_idx=idx, pred_instances_3d=dict(
-            bboxes_3d=boxes, scores_3d=torch.full((len(inst),), 0.9),
-            labels_3d=torch.tensor([i['bbox_label_3d'] for i in inst]))))
-    return samples
-
-
-def _metric(root, **kwargs):
-    from mmdet3d.registry import METRICS
-    metric = METRICS.build(dict(type='RZDGGeoMetric', data_root=str(root),
-                                ann_file=str(root / 'rzdg_infos_val.pkl'), **kwargs))
-    metric.dataset_meta = dict(classes=('road_beacon', 'barrier'))
-    return metric
 
 
 @pytest.mark.parametrize('box_type', ['lidar', 'camera'])
@@ -47,8 +21,8 @@ def test_geo_metric_on_ground_truth_equals_run_geoloc(sim_root, box_type):
     from rzdg.evaluation.geo_metric import GEO_KEYS
     from rzdg.geo.config import load_geoloc_config
     from rzdg.geo.run import run_geoloc
-    metric = _metric(sim_root, transform='exact', threshold_m=1.0, all_gt=False)
-    metric.process({}, _samples(sim_root, box_type=box_type))
+    metric = geo_metric(sim_root, transform='exact', threshold_m=1.0, all_gt=False)
+    metric.process({}, gt_samples(sim_root, box_type=box_type))
     result = metric.evaluate(size=2)
     want = run_geoloc(sim_root, split='val', config=load_geoloc_config(None, transform='exact'),
                       progress=False).results
@@ -62,10 +36,10 @@ def test_geo_metric_on_ground_truth_equals_run_geoloc(sim_root, box_type):
 
 
 def test_geo_metric_paper_transform_is_configurable(sim_root):
-    exact = _metric(sim_root, transform='exact')
-    paper = _metric(sim_root, transform='paper_printed')
+    exact = geo_metric(sim_root, transform='exact')
+    paper = geo_metric(sim_root, transform='paper_printed')
     for metric in (exact, paper):
-        metric.process({}, _samples(sim_root))
+        metric.process({}, gt_samples(sim_root))
     f1_exact, f1_paper = exact.evaluate(size=2)['geo/f1'], paper.evaluate(size=2)['geo/f1']
     # the paper's |x| mirrors the objects right of the car: its transform scores lower
     assert f1_exact > f1_paper
@@ -76,8 +50,8 @@ def test_geo_metric_skips_a_split_without_geo_truth(sim_root, tmp_path):
     root = tmp_path / 'no_geo'
     shutil.copytree(sim_root, root)
     shutil.rmtree(root / 'geo_gt')
-    metric = _metric(root)
-    metric.process({}, _samples(root))
+    metric = geo_metric(root)
+    metric.process({}, gt_samples(root))
     log = tmp_path / 'log.txt'
     MMLogger.get_instance('geo_skip_test', log_file=str(log), log_level='INFO')
     assert metric.evaluate(size=2) == {}

@@ -15,7 +15,7 @@ import rzdg.geo.run
 import rzdg.openmmlab  # noqa: F401  (registers the hook and the metric)
 from rzdg.engine.geo_output_hook import OUTPUT_FILES, GeoOutputHook
 from rzdg.publish.wzdx_spec import device_feed_errors, work_zone_feed_errors
-from test_geo_metric import _metric, _samples
+from geo_metric_lib import geo_metric, gt_samples
 
 CLASSES = ('road_beacon', 'barrier')
 
@@ -48,7 +48,7 @@ class _Replay(BaseModel):
 
 
 def _runner(sim_root, work_dir, loop):
-    samples = _samples(sim_root)
+    samples = gt_samples(sim_root)
     loader = dict(dataset=_Frames(len(samples)), batch_size=1, collate_fn=dict(
         type='default_collate'), sampler=dict(type='DefaultSampler', shuffle=False))
     metric = dict(type='RZDGGeoMetric', data_root=str(sim_root),
@@ -87,7 +87,7 @@ def test_hook_writes_the_metrics_run_once_tracked(sim_root, tmp_path, monkeypatc
 
 def test_hook_without_a_geo_run_writes_nothing(sim_root, tmp_path):
     """A fake runner whose geo metric skipped its split (no geo ground truth)."""
-    metric = _metric(sim_root)
+    metric = geo_metric(sim_root)
     assert metric.last_run is None
     logged = []
     runner = SimpleNamespace(work_dir=str(tmp_path), iter=7,
@@ -98,8 +98,8 @@ def test_hook_without_a_geo_run_writes_nothing(sim_root, tmp_path):
 
 
 def test_hook_picks_outputs_and_refuses_bad_options(sim_root, tmp_path):
-    metric = _metric(sim_root)
-    metric.process({}, _samples(sim_root))
+    metric = geo_metric(sim_root)
+    metric.process({}, gt_samples(sim_root))
     metric.evaluate(size=2)
     logged = []
     runner = SimpleNamespace(work_dir=str(tmp_path), iter=12,
@@ -117,6 +117,6 @@ def test_hook_picks_outputs_and_refuses_bad_options(sim_root, tmp_path):
 
 
 def test_detector_runtime_base_configures_the_hook():
-    repo = Path(__file__).resolve().parents[1]
+    repo = Path(__file__).resolve().parents[2]
     hooks = Config.fromfile(repo / 'configs' / 'pointpillars_rzdg_sim_cpu.py').custom_hooks
     assert dict(type='GeoOutputHook') in hooks

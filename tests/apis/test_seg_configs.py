@@ -17,9 +17,9 @@ from mmengine.registry import HOOKS, DefaultScope
 import rzdg.openmmlab  # noqa: F401  (registers RZDGSegDataset, checkpoint compat layer)
 from cfg_fixture import build_schedule
 from rzdg.apis import build_test_config, run_test
-from tool_cli import run_tool
+from cli_lib import run_tool
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 MODELS_ = ('deeplabv3plus', 'swin', 'segformer')
 CONFIGS = [f'{m}_rzdg_{d}' for m in MODELS_ for d in ('real', 'sim')]
 URL = re.compile(r'[a-z][a-z0-9+.-]*://', re.IGNORECASE)  # http(s)://, open-mmlab://, ...
@@ -243,7 +243,7 @@ def test_train_then_test_through_tools(name, native_test_scale, sim_set, tmp_pat
     config = str(REPO / 'configs' / f'{name}.py')
     opts = _small_run_options(name, sim_set, native_test_scale)
     work_dir = tmp_path / 'work'
-    # --force: no memory-check step measurement (tests/test_pretrain_checks.py tests it)
+    # --force: no memory-check step measurement (tests/apis/test_pretrain_checks.py tests it)
     assert run_tool('train', [config, '--work-dir', work_dir, '--force',
                               '--cfg-options', *opts]) == 0
     checkpoint = work_dir / 'iter_2.pth'

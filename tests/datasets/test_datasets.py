@@ -119,7 +119,7 @@ def test_truncated_lidar_and_missing_file(sim_root, tmp_path):
 
 @pytest.mark.parametrize('workers', [1, 2])
 def test_create_data_fails_cleanly_on_bad_input(sim_root, tmp_path, capsys, workers):
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root_dir = _copy(sim_root, tmp_path)
     for pkl in root_dir.glob('rzdg_infos_*.pkl'):
         pkl.unlink()

@@ -2,13 +2,13 @@
 where persistent but weak false positives form tracks, its outputs, and the threshold sweep."""
 import copy
 from dataclasses import replace
-import importlib.util
 import json
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from cli_lib import tool_main
 from rzdg.benchmark.learning import TUNING_SEEDS
 from rzdg.format import GeoObject, LabelObject, RZDGRoot, format_label
 from rzdg.datasets.scenes import scene_key_frames
@@ -24,7 +24,7 @@ from rzdg.geo.sweep import reweighted, sweep_min_confidence, sweep_weights
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 from rzdg.structures.frames import rot_z
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 DEFAULT = load_geoloc_config()
 PARAMS = confidence_params(DEFAULT)
 FOV = dict(x_min_m=0.0, x_max_m=46.08, y_max_abs_m=15.36, hfov_deg=90.0)
@@ -195,24 +195,16 @@ def test_sweep_finds_a_threshold_between_phantoms_and_objects(drive):
     assert best['fp'] == 0 and best['f1'] > beacon[0]['f1'] and 0 < best['min_confidence']
 
 
-def _benchmark_main():
-    spec = importlib.util.spec_from_file_location('benchmark_geo',
-                                                  REPO / 'tools' / 'benchmark_geo.py')
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module.main
-
-
 def test_sweep_cli_writes_json_and_png(drive, tmp_path):
     root, detections, _ = drive
     pred = tmp_path / 'pred'
     pred.mkdir()
     for frame_id, objs in detections.items():
         (pred / f'{frame_id}.txt').write_text(''.join(format_label(o) for o in objs))
-    report = _benchmark_main()(['--data', str(root), '--pred', str(pred), '--sweep-confidence',
-                                '--sweep-step', '0.1', '--json', str(tmp_path / 's.json'),
-                                '--png', str(tmp_path / 's.png'), '--visibility-weights', '0',
-                                '1'])
+    report = tool_main('benchmark_geo')([
+        '--data', str(root), '--pred', str(pred), '--sweep-confidence', '--sweep-step', '0.1',
+        '--json', str(tmp_path / 's.json'), '--png', str(tmp_path / 's.png'),
+        '--visibility-weights', '0', '1'])
     saved = json.loads((tmp_path / 's.json').read_text())
     assert saved['best'] == report['best'] and len(saved['rows']) == 11
     # one row per weight pair tried (the config's consistency weight kept), the best one named

@@ -21,7 +21,7 @@ from rzdg.sim.detector_model import (DetectorErrorModel, draw_from_histogram,
 from rzdg.sim.noise import PRESETS, NoiseConfig
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
 
-REPO = Path(__file__).resolve().parents[1]
+REPO = Path(__file__).resolve().parents[2]
 
 BEACON, BOARD = (0.3, 0.3, 1.0), (1.6, 0.3, 1.0)
 

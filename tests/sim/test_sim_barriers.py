@@ -67,7 +67,7 @@ def test_dataset_stats_json_counts_mask_pixels_per_object(tmp_path):
 
     from rzdg.format import RZDGRoot
     from rzdg.sim import generate_dataset
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     root = tmp_path / 'sim'
     generate_dataset(root, preset='small', seed=5, progress=False)
     assert run_tool('dataset_stats', ['--root', root, '--json', tmp_path / 's.json']) == 0

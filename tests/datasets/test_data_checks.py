@@ -53,7 +53,7 @@ BREAKS = {
 @pytest.mark.parametrize('kind', sorted(BREAKS))
 def test_check_data_and_create_data_name_the_bad_file(kind, root, capsys):
     from rzdg.apis import create_infos
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     assert run_tool('check_data', ['--root', root]) == 0
     suffix, breaker, message = BREAKS[kind]
     frame = _first_train_frame(root)
@@ -81,7 +81,7 @@ def _empty_split(root, name):
                                           ('segformer_rzdg_sim', 'seg_val')])
 def test_train_stops_on_an_empty_split_before_mmengine(config, split, root, tmp_path, capsys):
     import torch
-    from tool_cli import run_tool
+    from cli_lib import run_tool
     path = _empty_split(root, split)
     work_dir = tmp_path / 'work'
     code = run_tool('train', [f'configs/{config}.py', '--data-root', root, '--work-dir', work_dir])
