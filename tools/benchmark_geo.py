@@ -64,66 +64,23 @@ import json  # noqa: E402
 import shlex  # noqa: E402
 import sys  # noqa: E402
 import tempfile  # noqa: E402
-import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS  # noqa: E402
-from rzdg.sim.noise import PRESETS, NoiseConfig  # noqa: E402
+from rzdg.sim.noise import PRESETS  # noqa: E402
 from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
-from rzdg.geo.config import (DEFAULT_CONFIG, GEO_TUNING_SEED, PAPER_CONFIG,  # noqa: E402
-                             load_geoloc_config)
-from rzdg.geo.pipeline import localize_scene, tracker_inputs  # noqa: E402
-from rzdg.sim.synth import SynthConfig, write_synthetic_dataset  # noqa: E402
-from rzdg.tracking.tracker import RZDGTracker  # noqa: E402
+from rzdg.geo.config import DEFAULT_CONFIG, GEO_TUNING_SEED, load_geoloc_config  # noqa: E402
+from rzdg.geo.pipeline import localize_scene  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from rzdg.benchmark.geo_eval import (VALIDATION_BAR_F1, load_all, score,  # noqa: E402
-                                     validate_noise)
+from rzdg.benchmark.geo_bench import (CONDITIONS, PIPELINES, REGIMES,  # noqa: E402
+                                      accuracy_report, sim_dataset, speed_report,
+                                      synth_dataset)
+from rzdg.benchmark.geo_eval import VALIDATION_BAR_F1, load_all, validate_noise  # noqa: E402
 from rzdg.utils.provenance import data_seed, git_commit, machine_description  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
-
-# key-frame rates of the paper's data: sim 10 Hz, real 2 Hz (key frames of a 10 Hz drive here)
-REGIMES = {
-    'sim': dict(frames=100, key_every=1),
-    'real': dict(frames=150, key_every=5),
-}
-CONDITIONS = {
-    'gt': None,
-    'gt+pose': NoiseConfig.parse('sim_pose'),
-    'det+pose': NoiseConfig.parse('detector+sim_pose'),
-    'pp+pose': NoiseConfig.parse('pointpillars+sim_pose'),
-}
-# detection densities of the speed test: synthetic drives with denser or sparser roadwork
-DENSITIES = {
-    '~6 det/frame': dict(beacon_spacing_m=14.0, barrier_runs=2),
-    '~10 det/frame': dict(beacon_spacing_m=8.0, barrier_runs=3),
-}
-# ours, and the paper's pipeline (configs/geoloc/); the sweeps override fusion and transform
-PIPELINES = {'default': DEFAULT_CONFIG, 'paper': PAPER_CONFIG}
-
-
-def synth_dataset(folder, regime: str, scenes: int, seed: int, **overrides) -> Path:
-    """Scenes of rzdg.sim.synth (geometry only), noise-free poses."""
-    reg = REGIMES[regime]
-    cfg = SynthConfig(num_scenes=scenes, seed=seed, splits=('val',),
-                      frames_per_scene=reg['frames'] // reg['key_every'],
-                      key_every=reg['key_every'], frame_dt_s=0.1, **overrides)
-    root = Path(folder) / f'synth_{regime}_{seed}'
-    write_synthetic_dataset(root, cfg)
-    return root
-
-
-def sim_dataset(folder, regime: str, scenes: int, seed: int) -> Path:
-    """Scenes of the simulator rzdg.sim with noise-free poses (the noise comes at loading);
-    small LiDAR and images, which geo-localization does not read."""
-    import rzdg.sim as sim
-    root = Path(folder) / f'sim_{regime}_{seed}'
-    sim.generate_dataset(root, preset='full', scenes=scenes, seed=seed, gps_noise_m=0.0,
-                         heading_noise_deg=0.0, lidar_beams=8, lidar_columns=128,
-                         image_width=320, image_height=180, progress=False, **REGIMES[regime])
-    return root
 
 
 def noise_validation(args, argv: list) -> dict:
@@ -255,72 +212,7 @@ def confidence_sweep(args, argv: list) -> dict:
     return report
 
 
-def _best_of(work, repeats: int):
-    cpu = wall = float('inf')
-    for _ in range(repeats):
-        c0, w0 = time.process_time(), time.perf_counter()
-        work()
-        cpu = min(cpu, time.process_time() - c0)
-        wall = min(wall, time.perf_counter() - w0)
-    return cpu, wall
-
-
-def speed(scenes, config: dict, repeats: int = 5) -> dict:
-    """Best of ``repeats`` passes over all scenes: frames per CPU second and per wall second of
-    ``localize_scene`` (tracking + fusion + transform), and of the tracker alone."""
-    frames = sum(len(s.frames) for s in scenes)
-    objects = sum(len(f.boxes_cam) for s in scenes for f in s.frames)
-    cpu, wall = _best_of(lambda: [localize_scene(s, config) for s in scenes], repeats)
-    inputs = [tracker_inputs(s, config)[2] for s in scenes]
-    trk = RZDGTracker.from_config(config['tracker'])
-    trk_cpu, _ = _best_of(lambda: [trk.track(seq) for seq in inputs], repeats)
-    return dict(frames_per_cpu_s=frames / cpu, frames_per_wall_s=frames / wall,
-                tracker_frames_per_cpu_s=frames / trk_cpu,
-                objects_per_frame=objects / max(frames, 1), frames=frames)
-
-
-def pin_one_core():
-    """Run on one core (the first this process may use), where the OS allows it."""
-    if hasattr(os, 'sched_setaffinity'):
-        os.sched_setaffinity(0, {min(os.sched_getaffinity(0))})
-
-
-def speed_report(tmp, seed: int, pipelines=tuple(PIPELINES), scenes: int = 4,
-                 repeats: int = 5) -> dict:
-    """Speed of the pipelines at each density of :data:`DENSITIES` (noisy detections and
-    poses, default heading smoothing), with where and how it was measured."""
-    pin_one_core()
-    rows = []
-    for label, overrides in DENSITIES.items():
-        root = synth_dataset(tmp, 'sim', scenes, seed + 1, **overrides)
-        default = load_geoloc_config(DEFAULT_CONFIG)
-        data = load_all(root, 'all', CONDITIONS['det+pose'], default['headings'])
-        fusion, transform = default['fusion']['method'], default['transform']['method']
-        for name in pipelines:
-            config = load_geoloc_config(PIPELINES[name], fusion=fusion, transform=transform)
-            r = speed(data, config, repeats)
-            rows.append(dict(density=label, pipeline=name, fusion=fusion, transform=transform,
-                             **r))
-            print(f"{label:14s} {name:8s} {r['objects_per_frame']:5.1f} det/frame: "
-                  f"{r['frames_per_cpu_s']:7.0f} frames per CPU s (tracker alone "
-                  f"{r['tracker_frames_per_cpu_s']:.0f}; {r['frames_per_wall_s']:.0f} per "
-                  f"wall s)", flush=True)
-    return dict(machine=machine_description(), commit=git_commit(REPO),
-                numpy=np.__version__, seed=seed + 1, scenes=scenes, noise='detector+sim_pose',
-                timing=f'time.process_time, process pinned to one core, OMP/MKL/OpenBLAS 1 '
-                       f'thread, best of {repeats} passes over {scenes} synthetic scenes x 100 '
-                       f'key frames',
-                rows=rows)
-
-
-def fmt(r) -> str:
-    err = '-' if r['mean_error_m'] is None else f"{r['mean_error_m']:.3f}"
-    mx = '-' if r['max_error_m'] is None else f"{r['max_error_m']:.3f}"
-    return (f"{r['precision']:6.3f} {r['recall']:6.3f} {r['f1']:6.3f} {r['tp']:5d} {r['fp']:5d} "
-            f"{r['fn']:5d} {err:>7} {mx:>7}")
-
-
-def main(argv=None):
+def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--source', choices=['sim', 'synth'],
                         help='scene generator (default: rzdg.sim if installed, else synth)')
@@ -367,23 +259,34 @@ def main(argv=None):
                         help="re-run a geo.json's check case; exit 1 when its numbers drifted")
     parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
                                              '(e.g. benchmarks/results/geo_speed.json)')
+    return parser
+
+
+def main(argv=None):
+    parser = build_parser()
     args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
     if args.check:
         return drift_check(args.check)
     if args.suite:
-        return suite(args, sys.argv[1:] if argv is None else list(argv))
+        return suite(args, argv)
     if args.sweep_confidence:
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')
-        return confidence_sweep(args, sys.argv[1:] if argv is None else list(argv))
+        return confidence_sweep(args, argv)
     if args.validate_noise:
         if not (args.data and args.pred):
             parser.error('--validate-noise needs --data and --pred')
-        return noise_validation(args, sys.argv[1:] if argv is None else list(argv))
+        return noise_validation(args, argv)
     if args.visibility_weights or args.consistency_weights:
         parser.error('--visibility-weights / --consistency-weights go with --sweep-confidence')
     if args.pred or args.png:
         parser.error('--pred and --png go with --sweep-confidence or --validate-noise')
+    return speed_and_accuracy(args)
+
+
+def speed_and_accuracy(args) -> dict:
+    """Sections 1 and 2 of the module doc: the speed report and the accuracy grid."""
     source = args.source
     if source is None:
         source = 'sim' if importlib.util.find_spec('rzdg.sim') is not None else 'synth'
@@ -403,35 +306,9 @@ def main(argv=None):
             make = sim_dataset if source == 'sim' else synth_dataset
             regimes = list(REGIMES) if args.regime == 'both' else [args.regime]
             datasets = {f'{source}-{r}': make(tmp, r, args.scenes, args.seed) for r in regimes}
-        split = args.split if args.data else 'all'
-        for dname, root in datasets.items():
-            configs = {name: load_geoloc_config(path) for name, path in PIPELINES.items()}
-            for cond in args.conditions:
-                loaded = {name: load_all(root, split, CONDITIONS[cond], cfg['headings'])
-                          for name, cfg in configs.items()}
-                scenes = loaded['default']
-                n_gt = sum(len(s.gt or []) for s in scenes)
-                n_fr = sum(len(s.frames) for s in scenes)
-                print(f'\n== {dname}: {cond} ({len(scenes)} scenes, {n_fr} key frames, '
-                      f'{n_gt} surveyed objects seen), threshold 1 m')
-                print(f"{'pipeline':8s} {'fusion':8s} {'transform':12s}   prec recall     F1"
-                      f"    tp    fp    fn  mean_m   max_m")
-                for name in args.pipelines:
-                    for fusion in args.fusions:
-                        for transform in args.transforms:
-                            r = score(loaded[name], load_geoloc_config(
-                                configs[name], fusion=fusion, transform=transform))
-                            key = f'{dname}/{cond}/{name}/{fusion}/{transform}'
-                            report['accuracy'][key] = {k: r[k] for k in (
-                                'precision', 'recall', 'f1', 'tp', 'fp', 'fn', 'mean_error_m',
-                                'median_error_m', 'max_error_m')}
-                            print(f'{name:8s} {fusion:8s} {transform:12s} {fmt(r)}')
-                if cond == 'gt':
-                    r = score(scenes, configs['default'], 0.1)
-                    report['accuracy'][f'{dname}/gt/default@0.1m'] = {
-                        k: r[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp', 'fn',
-                                          'max_error_m')}
-                    print(f'default at 0.1 m (noise-free closure): {fmt(r)}')
+        report['accuracy'] = accuracy_report(datasets, args.split if args.data else 'all',
+                                             args.conditions, args.pipelines, args.fusions,
+                                             args.transforms)
     if args.json:
         atomic_dump_json(args.json, report)
     return report

@@ -101,17 +101,7 @@ def train_and_test(model: str, data: Path, args) -> dict:
     budget = args.budget_min or spec['budget_min']
     config = lb.write_budget_config(work, REPO / spec['config'], budget)
     done = work / lb.TRAIN_DONE
-    if done.is_file():   # a finished training of this model and data: evaluate it again
-        train_min = json.loads(done.read_text())['train_minutes']
-        print(f'[{model}] reusing the training recorded in {done}')
-    else:
-        train_commit = git_commit(REPO)
-        t0 = time.time()
-        _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
-              '--data-root', data], log)
-        train_min = (time.time() - t0) / 60
-        lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
-                              'data': str(data), 'commit': train_commit})
+    train_min = train_once(model, config, work, data, budget, log)
     # the released weights (float16, no optimizer state) are what gets evaluated and reported
     trained = lb.last_checkpoint(work / 'train')
     ckpt = publish_weights(trained, work / f'{model}_weights_fp16.pth', half=True)
@@ -124,11 +114,39 @@ def train_and_test(model: str, data: Path, args) -> dict:
     result = lb.summarise(model, metrics, curve, train_min,
                           iterations=lb.checkpoint_iterations(trained))
     result['budget'] = lb.budget_events(work / 'train')
-    preds = work / 'test' / 'predictions'
+    result = add_outcome(model, result, curve, data, config, ckpt, work, title)
+    result.update(weights=str(ckpt), weights_mb=round(ckpt.stat().st_size / 1e6, 2),
+                  budget_min=budget, config=spec['config'],
+                  train_commit=json.loads(done.read_text()).get('commit', 'unrecorded'))
+    lb.atomic_json(work / 'result.json', result)
+    return result
+
+
+def train_once(model: str, config, work: Path, data: Path, budget: float, log) -> float:
+    """Train the model unless ``train_done.json`` records a finished training of it (then its
+    minutes are reused and the checkpoint evaluated again); returns the training minutes."""
+    done = work / lb.TRAIN_DONE
+    if done.is_file():
+        print(f'[{model}] reusing the training recorded in {done}')
+        return json.loads(done.read_text())['train_minutes']
+    train_commit = git_commit(REPO)
+    t0 = time.time()
+    _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
+          '--data-root', data], log)
+    train_min = (time.time() - t0) / 60
+    lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
+                          'data': str(data), 'commit': train_commit})
+    return train_min
+
+
+def add_outcome(model: str, result: dict, curve, data: Path, config, ckpt, work: Path,
+                title: str) -> dict:
+    """A diverged run loses its AP / geo rows (NaN weights detect nothing; the last validation
+    before the divergence is kept for the record); else the geo rows and the prediction
+    picture are added."""
+    spec, preds = lb.MODELS[model], work / 'test' / 'predictions'
     diverged = lb.divergence(curve)
     if diverged is not None:
-        # NaN weights detect nothing: no AP or geo row is a result of this run (its ms per
-        # frame still is); the last validation before the divergence is kept for the record
         print(f"[{model}] the training loss became non-finite at iteration "
               f"{diverged['first_non_finite_loss_iter']}: no metrics reported", flush=True)
         result = {k: v for k, v in result.items() if not k.startswith(('AP', 'mIoU', 'mAcc',
@@ -142,10 +160,6 @@ def train_and_test(model: str, data: Path, args) -> dict:
             pictures.plot_image_boxes(data, preds, work / 'predictions.png', title)
         else:
             pictures.plot_bev(data, preds, work / 'predictions.png', title)
-    result.update(weights=str(ckpt), weights_mb=round(ckpt.stat().st_size / 1e6, 2),
-                  budget_min=budget, config=spec['config'],
-                  train_commit=json.loads(done.read_text()).get('commit', 'unrecorded'))
-    lb.atomic_json(work / 'result.json', result)
     return result
 
 

@@ -37,6 +37,23 @@ def build_parser() -> argparse.ArgumentParser:
                    help='compass heading the ego starts in (0 = North, clockwise)')
     p.add_argument('--scene-spacing-m', type=float,
                    help='scene k starts k * this to the right of the first start')
+    _add_rig_and_noise(p)
+    _add_sensors_and_annotation(p)
+    p.add_argument('--distractor-density', type=float)
+    p.add_argument('--barrier-mix', help="share of barrier groups per kind, e.g. "
+                   "'board:0.25,double_board:0.15,wall:0.35,fence:0.25' (default)")
+    p.add_argument('--barrier-across-share', type=float,
+                   help='chance that an element of a longitudinal barrier row stands across the '
+                        'lane (default 0.25; 0: rows along, transverse groups only at their ends)')
+    p.add_argument('--workers', type=int, default=1, help='scenes rendered in parallel')
+    p.add_argument('--overwrite', action='store_true',
+                   help='replace a dataset previously written by make_sim in --out')
+    p.add_argument('--no-progress', action='store_true')
+    return p
+
+
+def _add_rig_and_noise(p: argparse.ArgumentParser):
+    """The rig and GNSS/INS-noise options."""
     rig = p.add_argument_group('rig (the GNSS/INS reference the poses locate, the camera yaw; '
                                'frames of rzdg/structures/frames.py)')
     rig.add_argument('--rig', choices=RIGS,
@@ -54,6 +71,10 @@ def build_parser() -> argparse.ArgumentParser:
     noise.add_argument('--gps-bias-m', type=float)
     noise.add_argument('--heading-bias-deg', type=float)
     noise.add_argument('--bias-tau-s', type=float, help='bias correlation time')
+
+
+def _add_sensors_and_annotation(p: argparse.ArgumentParser):
+    """The sensor, annotation and split options."""
     sensors = p.add_argument_group('sensors')
     sensors.add_argument('--lidar-beams', type=int)
     sensors.add_argument('--lidar-columns', type=int)
@@ -73,17 +94,6 @@ def build_parser() -> argparse.ArgumentParser:
     ann.add_argument('--seg-every', type=int, help='every k-th key frame gets a mask')
     ann.add_argument('--val-fraction', type=float)
     ann.add_argument('--test-fraction', type=float)
-    p.add_argument('--distractor-density', type=float)
-    p.add_argument('--barrier-mix', help="share of barrier groups per kind, e.g. "
-                   "'board:0.25,double_board:0.15,wall:0.35,fence:0.25' (default)")
-    p.add_argument('--barrier-across-share', type=float,
-                   help='chance that an element of a longitudinal barrier row stands across the '
-                        'lane (default 0.25; 0: rows along, transverse groups only at their ends)')
-    p.add_argument('--workers', type=int, default=1, help='scenes rendered in parallel')
-    p.add_argument('--overwrite', action='store_true',
-                   help='replace a dataset previously written by make_sim in --out')
-    p.add_argument('--no-progress', action='store_true')
-    return p
 
 
 def options_from_args(args) -> dict:

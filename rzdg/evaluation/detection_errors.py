@@ -8,27 +8,27 @@ Every key of the report is documented in docs/detection_errors.md.
 """
 from __future__ import annotations
 
-from collections import Counter, defaultdict
+from collections import defaultdict
 from dataclasses import dataclass
 
 import numpy as np
 
 from rzdg.format import CLASSES
 from rzdg.evaluation.detection_matching import FP_CATEGORIES, Matcher, match_frame
-from rzdg.structures.frames import apply_transform, wrap_angle_rad
+from rzdg.evaluation.detection_persistence import (PERSISTENCE_RADIUS_M, fp_repeats,
+                                                   miss_persistence, tp_score_object_share)
+from rzdg.evaluation.detection_stats import (BARRIER_KIND_LENGTH_BINS_M, YAW_PERIOD_RAD,
+                                             aligned_iou3d, centre_errors_m,
+                                             group_names, gt_groups, mean_or_none,
+                                             median_or_none, radial_errors_m, std_or_none,
+                                             yaw_errors_rad)
+from rzdg.structures.frames import apply_transform
 
 SCORE_THRESHOLDS = (0.1, 0.2, 0.3, 0.5)
 RANGE_BINS_M = (0.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, np.inf)   # BEV distance to the LiDAR
 LIDAR_POINT_BINS = (0, 1, 5, 10, 20, 50, 100, np.inf)              # [lo, hi) points in the box
 OCCLUSION_LEVELS = (0, 1, 2, 3)                                     # label field
 HISTOGRAM_EDGES = tuple(round(0.05 * i, 2) for i in range(21))      # score, 0.05 wide
-# the simulator's barrier kinds (rzdg.sim.barriers) by GT box length, which separates them with
-# 0.1 m to spare: board and double_board 1.6 m (one box: the second rail is lower, inside it),
-# guide walls 1.8 m (plastic) and 2.0 m (concrete), fence panels 3.45 m
-BARRIER_KIND_LENGTH_BINS_M = (('board', 0.0, 1.7), ('wall', 1.7, 2.6), ('fence', 2.6, np.inf))
-# a barrier's box looks the same turned by 180 deg, so its yaw error is taken modulo pi
-YAW_PERIOD_RAD = {'road_beacon': 2 * np.pi, 'barrier': np.pi}
-PERSISTENCE_RADIUS_M = 0.5
 BEARING_BINS_DEG = (-180.0, *range(-90, 91, 10), 180.0)            # atan2(y, x), LiDAR frame
 # a range x occlusion recall cell with fewer GT boxes than this falls back on its range bin
 MIN_CELL_GT = 5
@@ -63,66 +63,6 @@ class FrameBoxes:
         self.det_scores = np.asarray(self.det_scores, dtype=np.float64).reshape(num_det)
 
 
-# ---------------------------------------------------------------- per-box quantities
-def barrier_kind(length_m) -> np.ndarray:
-    """GT box length (m) -> BARRIER_KIND_LENGTH_BINS_M name per box."""
-    length = np.asarray(length_m, dtype=np.float64)
-    kind = np.full(length.shape, '', dtype=object)
-    for name, lo, hi in BARRIER_KIND_LENGTH_BINS_M:
-        kind[(length >= lo) & (length < hi)] = name
-    return kind
-
-
-def group_names() -> list[str]:
-    """The report's GT groups: each class, and each barrier kind as ``barrier/<kind>``."""
-    return [*CLASSES, *(f'barrier/{k}' for k, _, _ in BARRIER_KIND_LENGTH_BINS_M)]
-
-
-def gt_groups(classes, boxes) -> np.ndarray:
-    """(G, len(group_names())) bool: which groups each GT box is in."""
-    classes = np.asarray(classes)
-    kind = barrier_kind(np.asarray(boxes, dtype=np.float64).reshape(-1, 7)[:, 3])
-    names = group_names()
-    return np.stack([classes == name if '/' not in name else
-                     (classes == 'barrier') & (kind == name.split('/')[1])
-                     for name in names], axis=1).reshape(len(classes), len(names))
-
-
-def centre_errors_m(det_boxes, gt_boxes):
-    """Matched pairs -> (ATE, longitudinal, lateral) (m): the BEV centre distance and the
-    detection's offset along the GT box's length axis and across it (signed)."""
-    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)
-    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)
-    dx, dy = det[:, 0] - gt[:, 0], det[:, 1] - gt[:, 1]
-    cos, sin = np.cos(gt[:, 6]), np.sin(gt[:, 6])
-    return np.hypot(dx, dy), dx * cos + dy * sin, -dx * sin + dy * cos
-
-
-def radial_errors_m(det_boxes, gt_boxes) -> np.ndarray:
-    """Matched pairs -> the detection's signed offset along the sensor's ray to the GT centre
-    (m, BEV; positive: farther), a monocular detector's depth error."""
-    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)
-    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)
-    norm = np.maximum(np.hypot(gt[:, 0], gt[:, 1]), 1e-9)
-    return ((det[:, 0] - gt[:, 0]) * gt[:, 0] + (det[:, 1] - gt[:, 1]) * gt[:, 1]) / norm
-
-
-def yaw_errors_rad(det_yaw_rad, gt_yaw_rad, period_rad) -> np.ndarray:
-    """Absolute yaw difference modulo ``period_rad``, in [0, period / 2]."""
-    diff = np.asarray(det_yaw_rad, dtype=np.float64) - np.asarray(gt_yaw_rad, dtype=np.float64)
-    period = np.asarray(period_rad, dtype=np.float64)
-    return np.abs(wrap_angle_rad(diff * (2 * np.pi / period)) * (period / (2 * np.pi)))
-
-
-def aligned_iou3d(det_boxes, gt_boxes) -> np.ndarray:
-    """3D IoU of matched pairs after moving and turning the detection onto its GT box (only the
-    sizes count): 1 - ASE."""
-    det = np.asarray(det_boxes, dtype=np.float64).reshape(-1, 7)[:, 3:6]
-    gt = np.asarray(gt_boxes, dtype=np.float64).reshape(-1, 7)[:, 3:6]
-    inter = np.prod(np.minimum(det, gt), axis=1)
-    return inter / (np.prod(det, axis=1) + np.prod(gt, axis=1) - inter)
-
-
 # ---------------------------------------------------------------- summaries
 def _key(t: float) -> str:
     return f'{t:g}'
@@ -151,32 +91,20 @@ def _recall(hit_scores, thresholds) -> dict:
                                for t in thresholds}}
 
 
-def _mean(values):
-    return float(np.mean(values)) if len(values) else None
-
-
-def _median(values):
-    return float(np.median(values)) if len(values) else None
-
-
-def _std(values):
-    return float(np.std(values)) if len(values) else None
-
-
 def _tp_error_stats(errors: dict, mask) -> dict:
     """Mean / median / std of the TP errors of the pairs in ``mask``."""
     ate, lon, lat = errors['ate_m'][mask], errors['longitudinal_m'][mask], errors['lateral_m'][mask]
     radial = errors['radial_m'][mask]
     aoe, ase = errors['aoe_rad'][mask], errors['ase'][mask]
     return {'n': int(mask.sum()),
-            'ate_m': {'mean': _mean(ate), 'median': _median(ate)},
-            'longitudinal_m': {'mean_abs': _mean(np.abs(lon)), 'mean': _mean(lon),
-                               'std': _std(lon)},
-            'lateral_m': {'mean_abs': _mean(np.abs(lat)), 'mean': _mean(lat), 'std': _std(lat)},
-            'radial_m': {'mean_abs': _mean(np.abs(radial)), 'mean': _mean(radial),
-                         'std': _std(radial)},
-            'aoe_rad': {'mean': _mean(aoe), 'median': _median(aoe)},
-            'ase': {'mean': _mean(ase), 'median': _median(ase)}}
+            'ate_m': {'mean': mean_or_none(ate), 'median': median_or_none(ate)},
+            'longitudinal_m': {'mean_abs': mean_or_none(np.abs(lon)), 'mean': mean_or_none(lon),
+                               'std': std_or_none(lon)},
+            'lateral_m': {'mean_abs': mean_or_none(np.abs(lat)), 'mean': mean_or_none(lat), 'std': std_or_none(lat)},
+            'radial_m': {'mean_abs': mean_or_none(np.abs(radial)), 'mean': mean_or_none(radial),
+                         'std': std_or_none(radial)},
+            'aoe_rad': {'mean': mean_or_none(aoe), 'median': median_or_none(aoe)},
+            'ase': {'mean': mean_or_none(ase), 'median': median_or_none(ase)}}
 
 
 def _tp_errors(errors: dict, mask) -> dict:
@@ -253,11 +181,10 @@ def _collect(frames, matcher: Matcher):
         match = match_frame(f.det_boxes, f.det_classes, f.det_scores, f.gt_boxes, f.gt_classes,
                             matcher)
         scene, pos = order.get(i, (None, -1))
-        num_gt, num_det = len(f.gt_classes), len(f.det_classes)
+        num_gt = len(f.gt_classes)
         hit = match.gt_det >= 0
-        scores = f.det_scores
         hit_score = np.full(num_gt, np.nan)
-        hit_score[hit] = scores[match.gt_det[hit]]
+        hit_score[hit] = f.det_scores[match.gt_det[hit]]
         groups = gt_groups(f.gt_classes, f.gt_boxes)
         gt['class'].append(f.gt_classes)
         gt['groups'].append(groups)
@@ -269,134 +196,41 @@ def _collect(frames, matcher: Matcher):
         gt['object'].append(np.array([f'{scene}:{o}' if scene is not None and o >= 0 else None
                                       for o in f.gt_object_ids], dtype=object).reshape(num_gt))
         gt['position'].append(np.full(num_gt, pos))
-        tp = match.det_gt >= 0
-        d_boxes, g_boxes = f.det_boxes[tp], f.gt_boxes[match.det_gt[tp]]
-        ate, lon, lat = centre_errors_m(d_boxes, g_boxes)
-        period = np.array([YAW_PERIOD_RAD[c] for c in f.det_classes[tp]])
-        det['class'].append(f.det_classes)
-        det['score'].append(scores)
-        det['category'].append(match.fp_category)
-        gt_group = np.zeros((num_det, groups.shape[1]), bool)
-        gt_group[tp] = groups[match.det_gt[tp]]
-        det['gt_groups'].append(gt_group)
-        for name, values in (('ate_m', ate), ('longitudinal_m', lon), ('lateral_m', lat),
-                             ('radial_m', radial_errors_m(d_boxes, g_boxes)),
-                             ('aoe_rad', yaw_errors_rad(d_boxes[:, 6], g_boxes[:, 6], period)),
-                             ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes)),
-                             ('gt_range_m', np.hypot(g_boxes[:, 0], g_boxes[:, 1]))):
-            column = np.full(num_det, np.nan)
-            column[tp] = values
-            det[name].append(column)
-        located = f.lidar_to_world is not None and scene is not None
-        det['world_xy'].append(apply_transform(f.lidar_to_world, f.det_boxes[:, :3])[:, :2]
-                               if located else np.full((num_det, 2), np.nan))
-        det['range_m'].append(np.hypot(f.det_boxes[:, 0], f.det_boxes[:, 1]))
-        det['bearing_deg'].append(np.degrees(np.arctan2(f.det_boxes[:, 1], f.det_boxes[:, 0])))
-        det['object'].append(np.full(num_det, None, dtype=object) if not tp.any() else
-                             np.where(tp, gt['object'][-1][np.maximum(match.det_gt, 0)], None))
-        det['scene'].append(np.full(num_det, scene, dtype=object))
-        det['position'].append(np.full(num_det, pos))
+        _add_detection_columns(det, f, match, groups, gt['object'][-1], scene, pos)
     return _concat(gt), _concat(det), set(order.values())
 
 
-# ---------------------------------------------------------------- persistence
-def miss_persistence(objects, positions, hit_scores, threshold, expected_hit=None) -> dict:
-    """Per GT object (``scene:track id``): runs of misses over consecutive key frames of its scene
-    in which it is labelled (a frame without its label ends a run), and the chance of a miss
-    after a miss and after a detection. ``expected_hit`` (per GT box, e.g. its recall cell's
-    :func:`cell_recall`) adds what independent misses at those chances would give: the expected
-    never-detected share, and over the objects detected at least once the miss chance after a
-    miss against its expectation (their excess is the persistence a range / occlusion recall
-    does not explain)."""
-    expected_hit = np.full(len(objects), np.nan) if expected_hit is None else expected_hit
-    seen = defaultdict(list)
-    for obj, pos, score, p_hit in zip(objects, positions, hit_scores, expected_hit):
-        if obj is not None:
-            seen[obj].append((int(pos), bool(score >= threshold), float(p_hit)))
-    runs, after = Counter(), {True: [0, 0], False: [0, 0]}     # hit -> [pairs, misses next]
-    never = 0
-    expected_never, detected_pairs = [], []     # per object; (missed next, expected miss next)
-    for track in seen.values():
-        track.sort()
-        never += not any(hit for _, hit, _ in track)
-        expected_never.append(np.prod([1.0 - p for _, _, p in track]))
-        run = 0
-        for k, (pos, hit, p_hit) in enumerate(track):
-            if k and pos == track[k - 1][0] + 1:
-                after[track[k - 1][1]][0] += 1
-                after[track[k - 1][1]][1] += not hit
-                if not track[k - 1][1] and any(h for _, h, _ in track):
-                    detected_pairs.append((not hit, 1.0 - p_hit))
-            elif run:                                  # a gap ends the run
-                runs[run] += 1
-                run = 0
-            if hit and run:
-                runs[run] += 1
-            run = 0 if hit else run + 1
-        if run:
-            runs[run] += 1
-    lengths = np.repeat(list(runs), list(runs.values())) if runs else np.array([])
-    pairs = np.array(detected_pairs, dtype=np.float64).reshape(-1, 2)
-    expected = {
-        'expected_never_detected': _finite_mean(expected_never),
-        'detected_objects': {'pairs_after_miss': len(pairs),
-                             'p_miss_after_miss': _mean(pairs[:, 0]),
-                             'expected_p_miss_after_miss': _finite_mean(pairs[:, 1])}}
-    return {'objects': len(seen), 'never_detected': never / len(seen) if seen else None,
-            'miss_runs': {str(k): runs[k] for k in sorted(runs)},
-            'mean_miss_run': _mean(lengths),
-            'pairs_after_miss': after[False][0], 'pairs_after_hit': after[True][0],
-            'p_miss_after_miss': after[False][1] / after[False][0] if after[False][0] else None,
-            'p_miss_after_hit': after[True][1] / after[True][0] if after[True][0] else None,
-            **expected}
-
-
-def _finite_mean(values):
-    values = np.asarray(values, dtype=np.float64)
-    return _mean(values) if len(values) and np.isfinite(values).all() else None
-
-
-def tp_score_object_share(objects, scores) -> dict:
-    """Share of the TP scores' variance that lies between GT objects (one-way ANOVA intraclass
-    correlation ICC(1) over the objects with 2+ TPs): 0, every detection scores independently;
-    1, an object keeps its score."""
-    by_object = defaultdict(list)
-    for obj, score in zip(objects, scores):
-        if obj is not None:
-            by_object[obj].append(float(score))
-    groups = [np.array(v) for v in by_object.values() if len(v) >= 2]
-    n = sum(len(g) for g in groups)
-    if len(groups) < 2 or n <= len(groups):
-        return {'objects': len(groups), 'tps': n, 'object_share': None}
-    grand = np.concatenate(groups).mean()
-    ms_between = sum(len(g) * (g.mean() - grand) ** 2 for g in groups) / (len(groups) - 1)
-    ms_within = sum(((g - g.mean()) ** 2).sum() for g in groups) / (n - len(groups))
-    k = (n - sum(len(g) ** 2 for g in groups) / n) / (len(groups) - 1)   # mean group size
-    icc = (ms_between - ms_within) / (ms_between + (k - 1) * ms_within) \
-        if ms_between + (k - 1) * ms_within > 0 else 0.0
-    return {'objects': len(groups), 'tps': n, 'object_share': float(np.clip(icc, 0.0, 1.0))}
-
-
-def fp_repeats(det, frame_keys: set, cls, threshold, radius_m=PERSISTENCE_RADIUS_M) -> dict:
-    """Share of the FPs of ``cls`` (score >= threshold) at a key frame that has a next key frame
-    in its scene with an FP of the same class within ``radius_m`` there, in the scene's world
-    (ENU) frame."""
-    fp = ((det['class'] == cls) & (det['category'] != '') & (det['score'] >= threshold)
-          & np.isfinite(det['world_xy'][:, 0]))
-    at = defaultdict(list)
-    for i in np.flatnonzero(fp):
-        at[(det['scene'][i], int(det['position'][i]))].append(i)
-    n = repeated = 0
-    for (scene, pos), idx in at.items():
-        if (scene, pos + 1) not in frame_keys:
-            continue
-        n += len(idx)
-        nxt = at.get((scene, pos + 1), [])
-        if nxt:
-            dist = np.linalg.norm(det['world_xy'][idx][:, None] - det['world_xy'][nxt][None],
-                                  axis=2)
-            repeated += int((dist <= radius_m).any(axis=1).sum())
-    return {'n': n, 'repeated': repeated / n if n else None}
+def _add_detection_columns(det: dict, f, match, groups, gt_objects, scene, pos):
+    """One frame's per-detection columns: class, score, FP category, the matched GT's groups
+    and errors (NaN for FPs), world position, range, bearing, object and place in its scene."""
+    num_det = len(f.det_classes)
+    tp = match.det_gt >= 0
+    d_boxes, g_boxes = f.det_boxes[tp], f.gt_boxes[match.det_gt[tp]]
+    ate, lon, lat = centre_errors_m(d_boxes, g_boxes)
+    period = np.array([YAW_PERIOD_RAD[c] for c in f.det_classes[tp]])
+    det['class'].append(f.det_classes)
+    det['score'].append(f.det_scores)
+    det['category'].append(match.fp_category)
+    gt_group = np.zeros((num_det, groups.shape[1]), bool)
+    gt_group[tp] = groups[match.det_gt[tp]]
+    det['gt_groups'].append(gt_group)
+    for name, values in (('ate_m', ate), ('longitudinal_m', lon), ('lateral_m', lat),
+                         ('radial_m', radial_errors_m(d_boxes, g_boxes)),
+                         ('aoe_rad', yaw_errors_rad(d_boxes[:, 6], g_boxes[:, 6], period)),
+                         ('ase', 1.0 - aligned_iou3d(d_boxes, g_boxes)),
+                         ('gt_range_m', np.hypot(g_boxes[:, 0], g_boxes[:, 1]))):
+        column = np.full(num_det, np.nan)
+        column[tp] = values
+        det[name].append(column)
+    located = f.lidar_to_world is not None and scene is not None
+    det['world_xy'].append(apply_transform(f.lidar_to_world, f.det_boxes[:, :3])[:, :2]
+                           if located else np.full((num_det, 2), np.nan))
+    det['range_m'].append(np.hypot(f.det_boxes[:, 0], f.det_boxes[:, 1]))
+    det['bearing_deg'].append(np.degrees(np.arctan2(f.det_boxes[:, 1], f.det_boxes[:, 0])))
+    det['object'].append(np.full(num_det, None, dtype=object) if not tp.any() else
+                         np.where(tp, gt_objects[np.maximum(match.det_gt, 0)], None))
+    det['scene'].append(np.full(num_det, scene, dtype=object))
+    det['position'].append(np.full(num_det, pos))
 
 
 # ---------------------------------------------------------------- the report
@@ -485,7 +319,7 @@ def key_frame_step_s(frames) -> float | None:
         if f.scene is not None and f.timestamp_s is not None:
             stamps[f.scene].append(f.timestamp_s)
     steps = np.concatenate([np.diff(sorted(v)) for v in stamps.values()]) if stamps else []
-    return _median(steps)
+    return median_or_none(steps)
 
 
 def detection_error_report(frames, matchers=(Matcher(),), thresholds=SCORE_THRESHOLDS,

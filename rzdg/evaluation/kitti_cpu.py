@@ -286,17 +286,7 @@ def kitti_eval_cpu(gt_annos, dt_annos, classes, protocol='rzdg',
     A class without GT has AP 0 and counts in the mean, as in mmdet3d.
     """
     protocol = get_protocol(protocol)
-    eval_types = [t for t in eval_types]
-    unknown = sorted(set(eval_types) - set(EVAL_TYPES))
-    if not eval_types or unknown:
-        raise ValueError(f'eval_types must be a non-empty subset of {EVAL_TYPES}, got '
-                         f'{eval_types}')
-    if 'aos' in eval_types and 'bbox' not in eval_types:
-        raise ValueError("evaluating 'aos' needs 'bbox'")
-    if len(gt_annos) != len(dt_annos):
-        raise ValueError(f'{len(gt_annos)} GT frames but {len(dt_annos)} prediction frames')
-    if len(gt_annos) == 0:
-        raise ValueError('nothing to evaluate: no frames')
+    eval_types = _checked_eval_types(eval_types, gt_annos, dt_annos)
     if isinstance(classes, (str, int, np.integer)):
         classes = [classes]
     class_idx = [protocol.class_index(c) for c in classes]
@@ -309,7 +299,27 @@ def kitti_eval_cpu(gt_annos, dt_annos, classes, protocol='rzdg',
     by_points = {11: dict(zip(('2D', 'BEV', '3D', 'AOS'), ap[:4])),
                  40: dict(zip(('2D', 'BEV', '3D', 'AOS'), ap[4:]))}
     names = [protocol.classes[i].name for i in class_idx]
+    return _ap_table(by_points, names, min_overlaps, protocol)
 
+
+def _checked_eval_types(eval_types, gt_annos, dt_annos) -> list:
+    """The evaluation types as a list, after the arguments' checks."""
+    eval_types = [t for t in eval_types]
+    unknown = sorted(set(eval_types) - set(EVAL_TYPES))
+    if not eval_types or unknown:
+        raise ValueError(f'eval_types must be a non-empty subset of {EVAL_TYPES}, got '
+                         f'{eval_types}')
+    if 'aos' in eval_types and 'bbox' not in eval_types:
+        raise ValueError("evaluating 'aos' needs 'bbox'")
+    if len(gt_annos) != len(dt_annos):
+        raise ValueError(f'{len(gt_annos)} GT frames but {len(dt_annos)} prediction frames')
+    if len(gt_annos) == 0:
+        raise ValueError('nothing to evaluate: no frames')
+    return eval_types
+
+
+def _ap_table(by_points: dict, names, min_overlaps, protocol) -> tuple[str, dict[str, float]]:
+    """The printable table and the ``{key: AP}`` dict of :func:`kitti_eval_cpu`."""
     results, lines = {}, []
     for n_pts, tables in by_points.items():
         tables = {k: v for k, v in tables.items() if v is not None}

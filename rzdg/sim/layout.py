@@ -305,14 +305,7 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     taper, taper_gap, along_gap, work, speed = _KIND[kind]
     params = _COMPACT if compact else (taper, taper_gap, along_gap, work)
     s_zone = rng.uniform(6, 12) if compact else rng.uniform(20, 60)
-    # which zone, and the ego's lane
-    if lanes.n_right >= 2:
-        zone = 'lane_closure' if rng.random() < 0.75 else 'shoulder'
-    else:
-        zone = 'lane_shift' if rng.random() < 0.6 else 'shoulder'
-    closed = (lanes.n_right - 1 if rng.random() < 0.7 else 0) if zone == 'lane_closure' else -1
-    open_lanes = [i for i in range(lanes.n_right) if i != closed]
-    lane = int(rng.choice(open_lanes))
+    zone, closed, lane = _choose_zone(rng, lanes)
     layout = Layout(road=None, objects=[], zone=zone, lane_d_m=lanes.lane_centre(lane),
                     speed_mps=float(rng.uniform(*speed)), accel_mps2=float(rng.normal(0, 0.15)),
                     weave=(float(rng.uniform(0, 0.12)), float(rng.uniform(60, 200))))
@@ -332,12 +325,8 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     path_s = np.arange(s_from - 20, s_to + 20, 1.0)
     path_xy, _ = road.point(path_s, layout.ego_offset(path_s))
     place = _Placer(road, LineString(path_xy).buffer(CORRIDOR_HALF_WIDTH_M))
-    if zone == 'lane_closure':
-        s_end = lane_closure(place, rng, style, lanes, closed, s_zone, params, compact)
-    elif zone == 'lane_shift':
-        s_end = lane_shift(place, rng, style, lanes, *shift_args, params, compact)
-    else:
-        s_end = shoulder(place, rng, style, lanes, s_zone, params, compact)
+    s_end = _place_zone(place, rng, style, lanes, zone, closed, s_zone, shift_args, params,
+                        compact)
     if not compact and rng.random() < 0.5 and s_end + 15 < s_to:
         s_c = rng.uniform(s_end + 10, min(s_end + 50, s_to))
         d_c = lanes.lane_width_m / 2 if lanes.n_left else lanes.d_min - lanes.shoulder_m - 2.5
@@ -348,3 +337,24 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     distractors(place, rng, lanes, s_from, s_to, s_zone, density)
     layout.objects = place.objects
     return layout
+
+
+def _choose_zone(rng, lanes) -> tuple[str, int, int]:
+    """The zone kind, the closed lane (-1: none) and the ego's lane (an open one)."""
+    if lanes.n_right >= 2:
+        zone = 'lane_closure' if rng.random() < 0.75 else 'shoulder'
+    else:
+        zone = 'lane_shift' if rng.random() < 0.6 else 'shoulder'
+    closed = (lanes.n_right - 1 if rng.random() < 0.7 else 0) if zone == 'lane_closure' else -1
+    open_lanes = [i for i in range(lanes.n_right) if i != closed]
+    return zone, closed, int(rng.choice(open_lanes))
+
+
+def _place_zone(place, rng, style, lanes, zone, closed, s_zone, shift_args, params,
+                compact) -> float:
+    """The zone's devices; returns where along the road they end."""
+    if zone == 'lane_closure':
+        return lane_closure(place, rng, style, lanes, closed, s_zone, params, compact)
+    if zone == 'lane_shift':
+        return lane_shift(place, rng, style, lanes, *shift_args, params, compact)
+    return shoulder(place, rng, style, lanes, s_zone, params, compact)

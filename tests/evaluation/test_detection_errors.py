@@ -5,9 +5,9 @@ import json
 import numpy as np
 import pytest
 
-from rzdg.evaluation.detection_errors import (FrameBoxes, barrier_kind, cell_recall,
-                                              detection_error_report, radial_errors_m,
-                                              tp_score_object_share, yaw_errors_rad)
+from rzdg.evaluation.detection_errors import FrameBoxes, cell_recall, detection_error_report
+from rzdg.evaluation.detection_persistence import tp_score_object_share
+from rzdg.evaluation.detection_stats import barrier_kind, radial_errors_m, yaw_errors_rad
 from rzdg.evaluation.detection_matching import Matcher, iou3d, match_frame
 
 THRESHOLDS = (0.1, 0.2, 0.5, 0.7)
