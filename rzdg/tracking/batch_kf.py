@@ -1,9 +1,8 @@
 """The constant-velocity Kalman filter of :mod:`rzdg.tracking.motion` for all tracks at once.
 
-Same model and AB3DMOT yaw handling as :class:`~rzdg.tracking.motion.ConstantVelocityKF`
-(filterpy, the reference; ``tests/tracking/test_tracking.py`` checks equality to 1e-9), in vectorised
-numpy.  F, Q, R and P0 couple each centre coordinate only with its own velocity, so P stays
-block diagonal: per track, 7 variances of the measured states, 3 position-velocity
+Same model and AB3DMOT yaw handling as the one-track filterpy reference (tests/reference_kf.py;
+tests/tracking/test_tracking.py checks equality to 1e-9), in vectorised numpy.  F, Q, R and P0
+couple each centre coordinate only with its own velocity, so P stays block diagonal: per track, 7 variances of the measured states, 3 position-velocity
 covariances and 3 velocity variances, packed with the state in one row; predict and update are
 elementwise on those blocks (the update in the optimal-gain form P' = (I - KH) P, which
 equals filterpy's Joseph form for this gain).
@@ -21,7 +20,7 @@ WIDTH = 23
 
 
 def wrap(angle):
-    """Angles to [-pi, pi), as :func:`rzdg.tracking.motion._wrap`."""
+    """Angles to [-pi, pi)."""
     return (angle + np.pi) % _TWO_PI - np.pi
 
 

@@ -1,12 +1,11 @@
-"""Track life cycle (AB3DMOT rules): birth, confirmation after ``min_hits``, death after
-``max_age`` steps without a match.
+"""Track life cycle: when a track is confirmed and when it dies (AB3DMOT's birth / death).
 
-A track is born from every unmatched detection.  It is *confirmed* once it has ``min_hits``
-matched detections (or, with ``early_output``, when it is seen within the sequence's first
-``min_hits`` steps, AB3DMOT's start-up rule).  It dies once ``max_age`` consecutive steps went by
-without a match (``max_age=1``: the first miss ends it).  Only confirmed tracks become tracklets.
-:class:`~rzdg.tracking.tracker.RZDGTracker` applies the rules to all its tracks at once.
-"""
+A track is born from every unmatched detection, confirmed once it has been matched
+``min_hits`` times (with ``early_output``, any track seen within the sequence's first
+``min_hits`` steps, as AB3DMOT outputs during its warm-up), and dies after ``max_age``
+consecutive steps without a match. :class:`LifeCycle` holds one class's rules and applies
+them; :class:`LifeCycles` applies every class's at once, by class index, for the tracker's
+vectorised step."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -27,16 +26,42 @@ class LifeCycle:
             raise ValueError(f'min_hits and max_age must be >= 1, got {self.min_hits}, '
                              f'{self.max_age}')
 
+    def confirms(self, hits, step: int) -> np.ndarray:
+        """Which matched tracks with ``hits`` matches are confirmed at ``step`` (0-based)."""
+        return _confirms(hits, self.min_hits, step, self.early_output)
 
-def confirms(hits, min_hits, step: int, early_output: bool) -> np.ndarray:
-    """Which matched tracks are confirmed at ``step`` (0-based): ``min_hits`` matches, or with
-    ``early_output`` any track seen within the sequence's first ``min_hits`` steps."""
+    def dies(self, misses) -> np.ndarray:
+        """Which tracks with ``misses`` consecutive unmatched steps die."""
+        return np.asarray(misses) >= self.max_age
+
+
+class LifeCycles:
+    """The life cycles of the classes a tracker has seen, in order of first sight, applied
+    to tracks by class index (one shared ``early_output``)."""
+
+    def __init__(self, early_output: bool = False):
+        self.early_output = bool(early_output)
+        self.min_hits = np.zeros(0, dtype=np.int64)
+        self.max_age = np.zeros(0, dtype=np.int64)
+
+    def add(self, min_hits: int, max_age: int) -> LifeCycle:
+        """Validate and append a class's rules (its index is the number added before)."""
+        life = LifeCycle(int(min_hits), int(max_age), self.early_output)
+        self.min_hits = np.append(self.min_hits, life.min_hits)
+        self.max_age = np.append(self.max_age, life.max_age)
+        return life
+
+    def confirms(self, cls_idx, hits, step: int) -> np.ndarray:
+        """Which tracks (of classes ``cls_idx``, with ``hits`` matches) are confirmed now."""
+        return _confirms(hits, self.min_hits[cls_idx], step, self.early_output)
+
+    def dies(self, cls_idx, misses) -> np.ndarray:
+        """Which tracks (of classes ``cls_idx``, ``misses`` unmatched steps in a row) die."""
+        return np.asarray(misses) >= self.max_age[cls_idx]
+
+
+def _confirms(hits, min_hits, step: int, early_output: bool) -> np.ndarray:
     ok = np.asarray(hits) >= min_hits
     if early_output:
         ok |= step < np.asarray(min_hits)
     return ok
-
-
-def dies(misses, max_age) -> np.ndarray:
-    """Which tracks die: ``max_age`` consecutive steps without a match."""
-    return np.asarray(misses) >= max_age

@@ -23,7 +23,7 @@ from scipy.spatial.distance import cdist
 from rzdg.tracking.association import assign, cost_matrix, gate_to_cost
 from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.config import ClassTrackerConfig
-from rzdg.tracking.lifecycle import LifeCycle, confirms, dies
+from rzdg.tracking.lifecycle import LifeCycles
 from rzdg.tracking.motion import KFParams
 from rzdg.tracking.preprocess import suppress_duplicates
 
@@ -44,8 +44,9 @@ class Tracklet:
 
 # columns of the track table (one row per live track, in the filter's row order)
 ID, CLS, HITS, MISSES, CONFIRMED = range(5)
-# columns of the per-class rules table (one row per class, in order of first sight)
-GATE, GATE_PER_M, MIN_HITS, MAX_AGE, GROUP = range(5)
+# columns of the per-class association rules (one row per class, in order of first sight; the
+# life-cycle rules are the tracker's LifeCycles, by the same class index)
+GATE, GATE_PER_M, GROUP = range(3)
 
 
 def _centre_distances(boxes_a, boxes_b) -> np.ndarray:
@@ -109,7 +110,8 @@ class RZDGTracker:
         self._kf = BatchedCVKF(self.kf_params)
         self._meta = np.zeros((0, 5), dtype=np.int64)   # the track table (ID ... CONFIRMED)
         self._names, self._index = [], {}      # classes seen, in order of first sight
-        self._rules = np.zeros((0, 5))          # the rules table (GATE ... GROUP)
+        self._rules = np.zeros((0, 3))          # the association rules (GATE, GATE_PER_M, GROUP)
+        self._life = LifeCycles(self.early_output)   # confirmation and death, per class
         self._groups = []                       # (metric, matcher) of each association group
         self._log = ([], [], [], [])           # track id, step, det id, score per observation
         self._finished = []                     # ids of confirmed tracks that died
@@ -123,12 +125,11 @@ class RZDGTracker:
         if cfg is None:
             raise ValueError(f'no tracker settings for class {cls!r} (configured: '
                              f'{sorted(self.class_cfgs)}; add a "default" entry)')
-        life = LifeCycle(cfg.min_hits, cfg.max_age, self.early_output)   # validated rules
+        self._life.add(cfg.min_hits, cfg.max_age)     # validated there
         key = (cfg.metric, cfg.matcher)
         if key not in self._groups:
             self._groups.append(key)
-        rule = [gate_to_cost(cfg.metric, cfg.gate), cfg.gate_per_m, life.min_hits,
-                life.max_age, self._groups.index(key)]
+        rule = [gate_to_cost(cfg.metric, cfg.gate), cfg.gate_per_m, self._groups.index(key)]
         self._rules = np.vstack([self._rules, rule])
         self._index[cls] = len(self._names)
         self._names.append(cls)
@@ -286,8 +287,7 @@ class RZDGTracker:
     def _confirm(self, m_row, step: int):
         """The life cycle's confirmation rule on the tracks matched (or born) this step."""
         meta = self._meta
-        ok = confirms(meta[m_row, HITS], self._rules[meta[m_row, CLS], MIN_HITS], step,
-                      self.early_output)
+        ok = self._life.confirms(meta[m_row, CLS], meta[m_row, HITS], step)
         meta[m_row, CONFIRMED] |= ok
 
     def _record(self, ids, step: int, det_ids, scores):
@@ -302,7 +302,7 @@ class RZDGTracker:
         """The life cycle's death rule: dead tracks leave the filter; confirmed ones are kept
         for :meth:`finish`."""
         meta = self._meta
-        dead = dies(meta[:, MISSES], self._rules[meta[:, CLS], MAX_AGE])
+        dead = self._life.dies(meta[:, CLS], meta[:, MISSES])
         if dead.any():
             self._finished += meta[dead & (meta[:, CONFIRMED] > 0), ID].tolist()
             self._kf.keep(~dead)

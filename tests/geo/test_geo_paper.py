@@ -16,7 +16,8 @@ from rzdg.geo.run import run_geoloc
 from rzdg.sim import SimConfig, build_scene, make_rig
 from rzdg.sim.poses import make_calibration, sensor_to_enu
 from rzdg.structures.frames import Pose, consecutive_motion, rot_z
-from rzdg.tracking import ConstantVelocityKF, KFParams, RZDGTracker
+from reference_kf import ConstantVelocityKF
+from rzdg.tracking import KFParams, RZDGTracker
 from rzdg.tracking.batch_kf import BatchedCVKF
 from cli_lib import tool_main
 

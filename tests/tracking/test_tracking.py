@@ -5,8 +5,9 @@ import numpy as np
 import pytest
 
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
-from rzdg.tracking import (ConstantVelocityKF, KFParams,
-                           RZDGTracker, cost_matrix, iou_3d, load_tracker_config, match)
+from reference_kf import ConstantVelocityKF
+from rzdg.tracking import (KFParams, RZDGTracker, cost_matrix, iou_3d, load_tracker_config,
+                           match)
 from rzdg.tracking.association import bev_iou
 from rzdg.tracking.batch_kf import BatchedCVKF
 from rzdg.tracking.preprocess import nms_bev, suppress_duplicates
@@ -317,3 +318,35 @@ def test_registered_by_the_openmmlab_import():
     pytest.importorskip('rzdg.openmmlab')
     built = registry.MODELS.build(load_tracker_config(PAPER_CONFIG))
     assert isinstance(built, RZDGTracker) and built.early_output
+
+
+def test_life_cycle_applies_its_rules_per_class():
+    """One class's LifeCycle and the tracker's per-class table agree: confirmed at min_hits
+    matches (early_output: also within the first min_hits steps), dead after max_age misses;
+    rules below 1 are refused."""
+    from rzdg.tracking.lifecycle import LifeCycle, LifeCycles
+    lives = LifeCycles(early_output=True)
+    beacon, barrier = lives.add(2, 4), lives.add(3, 1)
+    assert beacon == LifeCycle(2, 4, True)
+    hits, cls = np.array([1, 2, 1, 3, 2]), np.array([0, 0, 1, 1, 1])
+    assert lives.confirms(cls, hits, step=5).tolist() == [False, True, False, True, False]
+    assert lives.confirms(cls, hits, step=1).tolist() == [True, True, True, True, True]
+    assert lives.confirms(cls, hits, step=2).tolist() == [False, True, True, True, True]
+    assert barrier.confirms(hits[2:], step=5).tolist() == [False, True, False]
+    misses = np.array([3, 4, 0, 1, 2])
+    assert lives.dies(cls, misses).tolist() == [False, True, False, True, True]
+    assert beacon.dies(misses[:2]).tolist() == [False, True]
+    with pytest.raises(ValueError, match='min_hits and max_age must be >= 1'):
+        lives.add(0, 3)
+
+
+def test_tracking_needs_no_filterpy():
+    """The batched filter is the tracker's; filterpy's one-track filter is the tests' reference
+    (tests/reference_kf.py)."""
+    import subprocess
+    import sys
+    code = 'import sys, rzdg.tracking; print("filterpy" in sys.modules)'
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                         cwd=REPO, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == 'False'
