@@ -21,7 +21,7 @@ import logging
 from rzdg.format import RZDGFormatError
 from rzdg.geo.config import DEFAULT_CONFIG, FRAMES, load_geoloc_config
 from rzdg.geo.fusion import FUSIONS, TRANSFORMS
-from rzdg.geo.metrics import MATCHERS
+from rzdg.geo.metrics import MATCHERS, format_prf, prf_header
 from rzdg.datasets.scenes import SPLITS
 from rzdg.geo.run import run_geoloc
 from rzdg.publish.wzdx import WZDxOptions
@@ -107,11 +107,11 @@ def wzdx_options(args) -> WZDxOptions:
         end_date_verified=args.wzdx_end_verified, vehicle_impact=args.wzdx_vehicle_impact)
 
 
+ERRORS = ('mean_error_m', 'median_error_m')
+
+
 def _row(name, r):
-    err = '-' if r['mean_error_m'] is None else f"{r['mean_error_m']:.3f}"
-    med = '-' if r['median_error_m'] is None else f"{r['median_error_m']:.3f}"
-    return (f"{name:24s} {r['precision']:9.3f} {r['recall']:7.3f} {r['f1']:7.3f} "
-            f"{r['tp']:5d} {r['fp']:5d} {r['fn']:5d} {err:>8} {med:>8}")
+    return f'{name:24s} {format_prf(r, ERRORS)}'
 
 
 def format_table(results) -> str:
@@ -119,8 +119,7 @@ def format_table(results) -> str:
     lines = [f"geo-localization of {s['data']} [{s['split']}], boxes={s['boxes']}, "
              f"fusion={s['fusion']}, transform={s['transform']}, frame={s['frame']}, "
              f"TP within {results['threshold_m']:g} m",
-             f"{'':24s} {'precision':>9s} {'recall':>7s} {'F1':>7s} {'TP':>5s} {'FP':>5s} "
-             f"{'FN':>5s} {'mean_m':>8s} {'median_m':>8s}",
+             f"{'':24s} {prf_header(ERRORS)}",
              _row('all', results)]
     lines += [_row(cls, r) for cls, r in results['per_class'].items()]
     lines += [_row(f'scene {scene}', r) for scene, r in results['per_scene'].items()]

@@ -12,6 +12,7 @@ import numpy as np
 
 from rzdg.benchmark.geo_eval import load_all, score
 from rzdg.geo.config import DEFAULT_CONFIG, PAPER_CONFIG, load_geoloc_config
+from rzdg.geo.metrics import format_prf, prf_header
 from rzdg.geo.pipeline import localize_scene, tracker_inputs
 from rzdg.sim.noise import NoiseConfig
 from rzdg.sim.synth import SynthConfig, write_synthetic_dataset
@@ -123,10 +124,7 @@ def speed_report(tmp, seed: int, pipelines=tuple(PIPELINES), scenes: int = 4,
 
 
 def fmt(r) -> str:
-    err = '-' if r['mean_error_m'] is None else f"{r['mean_error_m']:.3f}"
-    mx = '-' if r['max_error_m'] is None else f"{r['max_error_m']:.3f}"
-    return (f"{r['precision']:6.3f} {r['recall']:6.3f} {r['f1']:6.3f} {r['tp']:5d} {r['fp']:5d} "
-            f"{r['fn']:5d} {err:>7} {mx:>7}")
+    return format_prf(r, ('mean_error_m', 'max_error_m'))
 
 
 def accuracy_report(datasets: dict, split: str, conditions, pipelines, fusions,
@@ -162,5 +160,5 @@ def _print_condition(dname: str, cond: str, scenes):
     n_fr = sum(len(s.frames) for s in scenes)
     print(f'\n== {dname}: {cond} ({len(scenes)} scenes, {n_fr} key frames, '
           f'{n_gt} surveyed objects seen), threshold 1 m')
-    print(f"{'pipeline':8s} {'fusion':8s} {'transform':12s}   prec recall     F1"
-          f"    tp    fp    fn  mean_m   max_m")
+    print(f"{'pipeline':8s} {'fusion':8s} {'transform':12s} "
+          f"{prf_header(('mean_error_m', 'max_error_m'))}")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from rzdg.benchmark import report
+from rzdg.geo.metrics import format_prf, prf_header
 
 NAMES = {'gt_boxes': 'GT boxes', 'smoke': 'SMOKE', 'pointpillars': 'PointPillars',
          'mvxnet': 'MVXNet'}
@@ -30,8 +31,8 @@ def _ap(value) -> str:
 
 
 def _prf(row: dict, bold_f1: bool = False) -> str:
-    f1 = f'{row["f1"]:.3f}'
-    return f'{row["precision"]:.3f} / {row["recall"]:.3f} / ' + (f'**{f1}**' if bold_f1 else f1)
+    text = report.prf_slashes(row)
+    return text[:text.rindex(' ') + 1] + f'**{row["f1"]:.3f}**' if bold_f1 else text
 
 
 def _paper_f1(value: float) -> str:
@@ -283,11 +284,9 @@ def geo_wa_span_table(suite: dict) -> str:
 def demo_table(rows) -> str:
     """``tools/demo.py``'s table of geo-localization rows (boxes, fusion, transform, P / R / F1,
     mean error), as it prints it and as the README shows it."""
-    head = f'{"boxes":24s} {"fusion":7s} {"transform":9s} {"P":>6s} {"R":>6s} {"F1":>6s} ' \
-           f'{"mean err m":>10s}'
+    head = f'{"boxes":24s} {"fusion":7s} {"transform":9s} {prf_header(counts=False)}'
     lines = [head, '-' * len(head)]
     for r in rows:
-        err = '-' if r['mean_error_m'] is None else f'{r["mean_error_m"]:.3f}'
         lines.append(f'{r["boxes"]:24s} {r["fusion"]:7s} {r["transform"]:9s} '
-                     f'{r["precision"]:6.3f} {r["recall"]:6.3f} {r["f1"]:6.3f} {err:>10s}')
+                     f'{format_prf(r, counts=False)}')
     return '\n'.join(lines)

@@ -92,13 +92,18 @@ def table_segmentation(summary: dict) -> str:
     return '\n'.join(lines)
 
 
+def prf_slashes(row: dict) -> str:
+    """``P / R / F1`` at 3 decimals, the summaries' and README's geo cell."""
+    return f'{row["precision"]:.3f} / {row["recall"]:.3f} / {row["f1"]:.3f}'
+
+
 def table_geo(summary: dict) -> str:
     lines = ['Table IV (RZDG-Sim val): geo-localization P / R / F1 at 1 m; paper in brackets',
              f'{"boxes":14s}{"fusion":9s}{"ours":>20s}   {"paper":>18s}']
     for model in geo_models(summary):
         for fusion in GEO_FUSIONS:
             row = summary[model]['geo'][fusion]
-            ours = f'{row["precision"]:.3f} / {row["recall"]:.3f} / {row["f1"]:.3f}'
+            ours = prf_slashes(row)
             paper = PAPER_GEO[model].get(fusion)
             paper = ' / '.join(f'{v:.3f}' for v in paper) if paper else '-'
             lines.append(f'{model:14s}{fusion:9s}{ours:>20s}   {paper:>18s}')

@@ -138,3 +138,22 @@ def evaluate(predictions: dict, ground_truth: dict, threshold_m: float = 1.0,
             preds[p].matched_gt_id, preds[p].error_m = gts[g].object_id, d
         per_scene[scene] = (preds, gts, matches)
     return summarize(per_scene, threshold_m)
+
+
+ERROR_COLUMNS = {'mean_error_m': 'mean_m', 'median_error_m': 'median_m', 'max_error_m': 'max_m'}
+
+
+def prf_header(errors=('mean_error_m',), counts: bool = True) -> str:
+    """The header of :func:`format_prf`'s columns."""
+    cells = [f'{h:>9s}' for h in ('precision', 'recall', 'F1')]
+    cells += [f'{h:>5s}' for h in ('TP', 'FP', 'FN')] if counts else []
+    return ' '.join(cells + [f'{ERROR_COLUMNS[k]:>9s}' for k in errors])
+
+
+def format_prf(row: dict, errors=('mean_error_m',), counts: bool = True) -> str:
+    """One plain-text row of P / R / F1 (3 decimals), TP / FP / FN and the ``errors`` columns
+    in metres ('-' where undefined): the one row format of the tools' geo tables."""
+    cells = [f'{row[k]:9.3f}' for k in ('precision', 'recall', 'f1')]
+    cells += [f'{row[k]:5d}' for k in ('tp', 'fp', 'fn')] if counts else []
+    cells += ['-'.rjust(9) if row.get(k) is None else f'{row[k]:9.3f}' for k in errors]
+    return ' '.join(cells)

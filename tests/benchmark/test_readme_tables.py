@@ -106,7 +106,7 @@ def test_render_fills_empty_blocks_from_the_json(tmp_path):
     args = ['--readme', str(readme), '--results', str(tmp_path)]
     assert run_tool('render_readme', args) == 0
     text = readme.read_text()
-    assert ('GT boxes                 robust  exact      1.000  0.500  0.667          -\n```\n\n'
+    assert ('GT boxes                 robust  exact         1.000     0.500     0.667         -\n```\n\n'
             '<!-- rzdg:end demo-table -->\ntext\n') in text
     assert '| road_beacon APBEV | 10.0 | 20.0 | 30.0 | 95.35 |\n' in text and '\nold\n' not in text
     assert run_tool('render_readme', ['--check', *args]) == 0
