@@ -24,6 +24,17 @@ def _no_url(node):
     return 'http://' not in text and 'https://' not in text
 
 
+@pytest.mark.parametrize('path', ['configs/_base_/datasets/rzdg_3d_lidar.py',
+                                  'configs/_base_/datasets/rzdg_mono3d.py'])
+def test_dataset_configs_name_the_format_classes_in_order(path):
+    """The configs' class_names (label indices of the models' heads) are rzdg.format's
+    CLASSES: one class list, the configs only restate it."""
+    from rzdg.format import CLASSES
+    cfg = Config.fromfile(path)
+    assert tuple(cfg.class_names) == CLASSES
+    assert tuple(cfg.metainfo['classes']) == CLASSES
+
+
 @pytest.mark.parametrize('path', CONFIGS + [f'configs/{m}_rzdg_sim_cpu.py' for m in DETECTORS])
 def test_config_builds_without_downloads(path):
     from mmdet3d.registry import MODELS
