@@ -33,6 +33,10 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
    of the GT boxes with the modelled noise (mean over ``--noise-seeds`` seeds), for the default
    pipeline and its LF / WA fusions; ``--json`` writes both (and the noise-free GT boxes' F1).
 
+6. ``--lanes``: lane-closure accuracy of the zones' inferred lane statuses
+   (:mod:`rzdg.benchmark.lane_closure`; the road model of ``road/<scene>.json`` as the map) on
+   ``--data`` (and ``--pred``), else on RZDG-Sim drives of ``--suite-seeds`` with GT boxes.
+
 5. ``--suite``: the benchmark behind ``benchmarks/results/geo.json`` (:mod:`rzdg.benchmark.geo_suite`):
    GT boxes on RZDG-Sim drives under the paper's regimes (its rig exact, its simulator's noise,
    its real RTK rig) and the realistic rig (lever arm, GNSS/INS biases), our pipeline and the
@@ -74,6 +78,7 @@ from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, GEO_TUNING_SEED, load_geoloc_config  # noqa: E402
 from rzdg.geo.pipeline import localize_scene  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
+from rzdg.benchmark import geo_bench  # noqa: E402
 from rzdg.benchmark.geo_bench import (CONDITIONS, PIPELINES, REGIMES,  # noqa: E402
                                       accuracy_report, sim_dataset, speed_report,
                                       synth_dataset)
@@ -135,6 +140,44 @@ def suite(args, argv: list) -> dict:
         if cond['bar']:
             print(f"bar: {cond['bar']['pipeline']} F1 >= {cond['bar']['f1']} on every seed: "
                   f"{'met' if cond['bar']['met'] else 'NOT met'}")
+    if args.json:
+        atomic_dump_json(args.json, report)
+    return report
+
+
+def lane_closure(args, argv: list) -> dict:
+    """Section 6 of the module doc: lane statuses inferred per zone against the drives' truth
+    (rzdg.benchmark.lane_closure), printed and written with where they come from."""
+    from rzdg.benchmark import geo_suite
+    from rzdg.benchmark.lane_closure import lane_report, summarize_rows
+    if args.data:
+        runs = {'data': lane_report(args.data, args.split, args.pred)}
+        seeds = [data_seed(args.data)]
+    else:
+        seeds = list(args.suite_seeds or geo_suite.SUITE_SEEDS)
+        bad = sorted(set(seeds) & set(TUNING_SEEDS))
+        if bad:
+            raise SystemExit(f'error: --suite-seeds {bad} are tuning seeds {TUNING_SEEDS}')
+        with tempfile.TemporaryDirectory(prefix='rzdg_lanes_') as tmp:
+            runs = {f'seed {s}': lane_report(sim_dataset(tmp, 'real', args.scenes, s), 'all')
+                    for s in seeds}
+    rows = [dict(r, run=name) for name, run in runs.items() for r in run['rows']]
+    summary = summarize_rows(rows)
+    for name, run in runs.items():
+        s = run['summary']
+        print(f"{name}: {s['right']} / {s['zones']} zones right ({s['missed']} missed); geo F1 "
+              f"{run['geo']['f1']:.3f}")
+    print(f"all: {summary['right']} / {summary['zones']} = {summary['accuracy']:.3f} (target "
+          f"{summary['target']:.2f}); per kind " + ', '.join(
+              f"{k} {v['right']}/{v['zones']}" for k, v in summary['per_kind'].items()))
+    report = dict(command='python tools/benchmark_geo.py ' + shlex.join(argv),
+                  commit=git_commit(REPO), machine=machine_description(), seeds=seeds,
+                  data=str(args.data) if args.data else f'RZDG-Sim full, {args.scenes} scenes '
+                  f"per seed, {geo_bench.REGIMES['real']}",
+                  pred_dir=None if args.pred is None else str(args.pred),
+                  boxes='pred' if args.pred else 'gt', summary=summary,
+                  runs={k: dict(summary=v['summary'], geo=v['geo']) for k, v in runs.items()},
+                  rows=rows)
     if args.json:
         atomic_dump_json(args.json, report)
     return report
@@ -212,6 +255,23 @@ def confidence_sweep(args, argv: list) -> dict:
     return report
 
 
+def _add_sweep_args(parser: argparse.ArgumentParser):
+    """The confidence sweep's options (section 3)."""
+    parser.add_argument('--sweep-confidence', action='store_true',
+                        help='sweep the minimum track confidence on --data (and --pred; '
+                             'else its labels): P / R / F1 per class, best threshold')
+    parser.add_argument('--config', default=str(DEFAULT_CONFIG),
+                        help='geo config of the confidence sweep')
+    parser.add_argument('--sweep-step', type=float, default=0.02,
+                        help='threshold step of the sweep, from 0 to 1')
+    parser.add_argument('--visibility-weights', type=float, nargs='+', metavar='W',
+                        help="with --sweep-confidence: the visibility term's weights to try "
+                             "(with --consistency-weights: every combination; score weight 1)")
+    parser.add_argument('--consistency-weights', type=float, nargs='+', metavar='W',
+                        help="with --sweep-confidence: the consistency term's weights to try")
+    parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
     parser.add_argument('--source', choices=['sim', 'synth'],
@@ -232,19 +292,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--json', help='write all numbers here')
     parser.add_argument('--pred', metavar='DIR',
                         help="with --data: a detector's per-frame predictions DIR/<frame>.txt")
-    parser.add_argument('--sweep-confidence', action='store_true',
-                        help='sweep the minimum track confidence on --data (and --pred; '
-                             'else its labels): P / R / F1 per class, best threshold')
-    parser.add_argument('--config', default=str(DEFAULT_CONFIG),
-                        help='geo config of the confidence sweep')
-    parser.add_argument('--sweep-step', type=float, default=0.02,
-                        help='threshold step of the sweep, from 0 to 1')
-    parser.add_argument('--visibility-weights', type=float, nargs='+', metavar='W',
-                        help="with --sweep-confidence: the visibility term's weights to try "
-                             "(with --consistency-weights: every combination; score weight 1)")
-    parser.add_argument('--consistency-weights', type=float, nargs='+', metavar='W',
-                        help="with --sweep-confidence: the consistency term's weights to try")
-    parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
+    _add_sweep_args(parser)
     parser.add_argument('--validate-noise', metavar='SPEC',
                         help='with --data and --pred: F1 of the predictions against that of the '
                              'GT boxes with this measured detector model (e.g. pointpillars)')
@@ -255,6 +303,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--suite-seeds', type=int, nargs='+', help='seeds of --suite '
                         '(default rzdg.benchmark.geo_suite.SUITE_SEEDS)')
     parser.add_argument('--workers', type=int, default=1, help='simulator processes (--suite)')
+    parser.add_argument('--lanes', action='store_true',
+                        help='lane-closure accuracy (section 6): on --data [--pred], else on '
+                             'RZDG-Sim drives of --suite-seeds with GT boxes')
     parser.add_argument('--check', metavar='JSON',
                         help="re-run a geo.json's check case; exit 1 when its numbers drifted")
     parser.add_argument('--speed-json', help='write the speed figures, machine and commit here '
@@ -270,6 +321,8 @@ def main(argv=None):
         return drift_check(args.check)
     if args.suite:
         return suite(args, argv)
+    if args.lanes:
+        return lane_closure(args, argv)
     if args.sweep_confidence:
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')

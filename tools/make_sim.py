@@ -49,6 +49,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--overwrite', action='store_true',
                    help='replace a dataset previously written by make_sim in --out')
     p.add_argument('--no-progress', action='store_true')
+    p.add_argument('--road-only', action='store_true',
+                   help="(re)write road/<scene>.json of the make_sim dataset in --out from its "
+                        "sim_config.json, rendering nothing (datasets made before the road model)")
     return p
 
 
@@ -116,6 +119,15 @@ def options_from_args(args) -> dict:
 
 def main(argv=None) -> int:
     args = build_parser().parse_args(argv)
+    if args.road_only:
+        from rzdg.sim.generator import write_road_models
+        try:
+            written = write_road_models(args.out)
+        except (FileNotFoundError, TypeError) as err:
+            print(f'make_sim: {err}', file=sys.stderr)
+            return 2
+        print(f'{len(written)} road models written to {args.out / "road"}')
+        return 0
     try:
         config = SimConfig.from_preset(args.preset, **options_from_args(args))
     except (ValueError, TypeError) as err:

@@ -13,6 +13,7 @@ from rzdg.format.geo_gt import GeoObject, read_geo_gt
 from rzdg.format.labels import (LabelObject, format_label, kitti_difficulty, read_label,
                                 read_track_ids)
 from rzdg.format.poses import Sequence, format_pose, read_pose, read_poses, read_sequence
+from rzdg.format.road import RoadModel, ZoneTruth, read_road
 from rzdg.format.root import RZDGRoot, read_imageset
 from rzdg.format.sensors import read_image, read_image_size, read_lidar, read_mask
 
@@ -20,4 +21,4 @@ __all__ = ['CLASSES', 'IGNORE_CLASS', 'GeoObject', 'LabelObject', 'RZDGFormatErr
            'Sequence', 'format_calib', 'format_label', 'format_pose', 'kitti_difficulty',
            'normalize_class', 'read_calib', 'read_geo_gt', 'read_image', 'read_image_size',
            'read_imageset', 'read_label', 'read_lidar', 'read_mask', 'read_pose', 'read_poses',
-           'read_sequence', 'read_track_ids']
+           'read_sequence', 'read_track_ids', 'RoadModel', 'ZoneTruth', 'read_road']

@@ -8,6 +8,7 @@ from rzdg.format.errors import RZDGFormatError, text_fields
 from rzdg.format.geo_gt import GeoObject, read_geo_gt
 from rzdg.format.labels import read_label, read_track_ids
 from rzdg.format.poses import Sequence, read_pose, read_poses, read_sequence
+from rzdg.format.road import RoadModel, read_road
 from rzdg.format.sensors import read_image, read_image_size, read_lidar, read_mask
 from rzdg.structures.frames import Pose
 
@@ -114,3 +115,8 @@ class RZDGRoot:
     def geo_gt(self, scene) -> list[GeoObject] | None:
         path = self.root / 'geo_gt' / f'{scene}.txt'
         return read_geo_gt(path) if path.is_file() else None
+
+    def road(self, scene) -> RoadModel | None:
+        """The scene's ``road/<scene>.json`` (road model and zone truth), None without one."""
+        path = self.root / 'road' / f'{scene}.json'
+        return read_road(path) if path.is_file() else None

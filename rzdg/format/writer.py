@@ -68,3 +68,9 @@ def write_geo_gt(root: Path, scene: str, rows):
 def write_imageset(root: Path, name: str, frame_ids):
     atomic_write_text(Path(root) / 'ImageSets' / f'{name}.txt',
                       ''.join(f'{f}\n' for f in frame_ids))
+
+
+def write_road(root: Path, scene: str, record: dict):
+    """``road/<scene>.json``: the scene's road model and zone truth (:mod:`rzdg.format.road`)."""
+    from rzdg.utils.io import atomic_dump_json
+    atomic_dump_json(Path(root) / 'road' / f'{scene}.json', record)

@@ -4,7 +4,7 @@ and the outputs written from the one result (:meth:`GeoResult.write`)."""
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -71,6 +71,7 @@ class GeoResult:
     predictions: list[GeoPrediction]
     ground_truth: dict
     trajectories: dict
+    roads: dict = field(default_factory=dict)   # {scene: RoadModel} where road/<scene>.json is
 
     def write(self, json=None, geojson=None, plot=None, wzdx=None, wzdx_devices=None,
               wzdx_options=None, zone_link_m: float = 15.0, zone_buffer_m: float = 1.0):
@@ -86,7 +87,7 @@ class GeoResult:
             zones = build_zones(preds, zone_link_m, zone_buffer_m)
         if wzdx or wzdx_devices:
             from rzdg.publish.wzdx import build_feeds
-            feeds = build_feeds(preds, zones, self.trajectories, wzdx_options)
+            feeds = build_feeds(preds, zones, self.trajectories, wzdx_options, roads=self.roads)
         if json:
             atomic_dump_json(json, self.results)
         if geojson:
@@ -142,7 +143,8 @@ def run_geoloc(root, split: str = 'val', source=None, config=None, noise=None,
                       noise=None if noise is None else noise.as_dict(),
                       heading_q=cfg['headings']['smooth_q'], config=dict(cfg)),
         objects=[p.properties() for p in all_preds])
-    return GeoResult(results, all_preds, run.ground_truth, run.trajectories)
+    roads = {s: road for s in scenes if (road := data.road(s)) is not None}
+    return GeoResult(results, all_preds, run.ground_truth, run.trajectories, roads)
 
 
 @dataclass

@@ -176,8 +176,11 @@ def zone_geometry(zone: dict, predictions, trajectory_latlon) -> ZoneGeometry:
                         along[order], cross[order])
 
 
-def road_event(zone: dict, predictions, geometry: ZoneGeometry, options: WZDxOptions) -> dict:
-    """One WZDx RoadEventFeature (work-zone) of a zone; ``options`` resolved."""
+def road_event(zone: dict, predictions, geometry: ZoneGeometry, options: WZDxOptions,
+               road=None) -> dict:
+    """One WZDx RoadEventFeature (work-zone) of a zone; ``options`` resolved. With the
+    scene's ``road`` model (:class:`rzdg.format.road.RoadModel`) its ``vehicle_impact`` and
+    ``lanes`` are inferred (:mod:`rzdg.publish.lanes`), else ``options.vehicle_impact``."""
     source = options.source_id()
     devices = [device_id(predictions[m], source) for m in geometry.members]
     classes = Counter(predictions[m].cls for m in geometry.members)
@@ -197,6 +200,10 @@ def road_event(zone: dict, predictions, geometry: ZoneGeometry, options: WZDxOpt
         location_method=LOCATION_METHOD, vehicle_impact=options.vehicle_impact,
         rzdg_scene=zone['scene'], rzdg_zone_id=int(zone['zone_id']),
         rzdg_num_devices=len(devices), rzdg_device_ids=devices)
+    if road is not None:
+        from rzdg.publish.lanes import zone_impact
+        props.update(zone_impact([(predictions[m].lat_deg, predictions[m].lon_deg)
+                                  for m in geometry.members], road))
     return dict(id=_uuid('road-event', source, zone['scene'], *sorted(devices)), type='Feature',
                 properties=props, geometry=dict(type='LineString',
                                                 coordinates=geometry.coordinates))
@@ -246,12 +253,13 @@ class WZDxFeeds:
 
 
 def build_feeds(predictions, zones, trajectories: dict, options=None,
-                strict: bool = False) -> WZDxFeeds:
+                strict: bool = False, roads: dict | None = None) -> WZDxFeeds:
     """Work Zone Feed and Device Feed of a run: ``predictions`` ([GeoPrediction]), ``zones``
     (:func:`rzdg.geo.zones.build_zones` of them), ``trajectories`` (``{scene: (M, 2) lat/lon}``
     of the ego's key frames).  A zone that cannot be a road event (one device, or all at one
     point) raises with ``strict``, else is left out with a log line; its devices stay in the
-    Device Feed, linked to no road event.  Both feeds are validated."""
+    Device Feed, linked to no road event.  ``roads``: ``{scene: RoadModel}`` of the scenes an HD
+    map covers, whose zones get their closed / shifted lanes.  Both feeds are validated."""
     options = WZDxOptions.from_dict(options).resolved()
     events, link, skipped = [], {}, []
     for zone in zones:
@@ -265,7 +273,8 @@ def build_feeds(predictions, zones, trajectories: dict, options=None,
             skipped.append(str(err))
             logger.info('WZDx: road event left out: %s', err)
             continue
-        event = road_event(zone, predictions, geometry, options)
+        event = road_event(zone, predictions, geometry, options,
+                           (roads or {}).get(zone['scene']))
         events.append(event)
         link.update({m: (event['id'], geometry.direction) for m in geometry.members})
     devices = [device_feature(p, options, *link.get(i, (None, None)))

@@ -18,7 +18,8 @@ from pathlib import Path
 import numpy as np
 
 from rzdg.format import CLASSES
-from rzdg.format.writer import write_frame, write_geo_gt, write_imageset, write_sequence
+from rzdg.format.writer import (write_frame, write_geo_gt, write_imageset, write_road,
+                                write_sequence)
 from rzdg.sim import poses as ego
 from rzdg.sim.camera import CLASS_INDEX, Camera
 from rzdg.sim.config import SimConfig
@@ -30,7 +31,7 @@ from rzdg.structures.frames import ENUFrame, compass_deg_to_enu_yaw_rad
 from rzdg.utils.io import atomic_dump_json
 
 CONFIG_FILE = 'sim_config.json'
-_OWNED = ('training', 'testing', 'sequences', 'geo_gt', 'ImageSets', CONFIG_FILE)
+_OWNED = ('training', 'testing', 'sequences', 'geo_gt', 'road', 'ImageSets', CONFIG_FILE)
 
 
 @dataclass
@@ -60,6 +61,24 @@ class Scene:
     @property
     def road(self):
         return self.layout.road
+
+    def road_record(self, step_m: float = 2.0) -> dict:
+        """The scene's road as an HD map has it (centre line in WGS84 and the lane layout) and
+        its roadwork zones' truth (their surveyed objects and lane statuses), for
+        ``road/<scene>.json`` (docs/dataset_format.md)."""
+        road, lanes = self.layout.road, self.layout.road.lanes
+        s_from, s_to = self.layout.s_range
+        s = np.arange(s_from - 20.0, s_to + 20.0 + step_m / 2, step_m)
+        xy, _ = road.point(s, np.zeros_like(s))
+        lat, lon, _ = self.enu.to_wgs84(np.column_stack([xy, np.zeros(len(s))]))
+        ids = [o.object_id for o in self.layout.targets]
+        zones = [dict(kind=z['kind'], object_ids=ids[z['first']:z['first'] + z['count']],
+                      lanes=list(z['lanes'])) for z in self.layout.zones if z['count']]
+        return dict(lanes_right=lanes.n_right, lanes_left=lanes.n_left,
+                    lane_width_m=round(float(lanes.lane_width_m), 4),
+                    centre_line_latlon=[[round(float(a), 9), round(float(b), 9)]
+                                        for a, b in zip(lat, lon)],
+                    zones=zones)
 
     def geo_rows(self):
         """(object_id, class, lat, lon, alt) of every target: box centre from above, bottom."""
@@ -196,6 +215,7 @@ def generate_scene(config: SimConfig, index: int, out, on_frame=None) -> dict:
             on_frame()
     write_sequence(out, scene.name, scene.frame_ids, scene.timestamps_s)
     write_geo_gt(out, scene.name, scene.geo_rows())
+    write_road(out, scene.name, scene.road_record())
     return dict(name=scene.name, split=scene.split,
                 key_frames=[f for k, f in enumerate(scene.frame_ids) if is_key(config, k)],
                 seg_frames=[f for k, f in enumerate(scene.frame_ids) if is_seg(config, k)],
@@ -258,3 +278,21 @@ def generate_dataset(out, config: SimConfig | None = None, *, workers: int = 1,
     return dict(out=str(out), config=config.to_dict(), scenes=results,
                 frames={k: len(v) for k, v in sets.items()},
                 boxes={c: sum(r['boxes'][c] for r in results) for c in CLASSES})
+
+
+def write_road_models(out) -> list[Path]:
+    """(Re)write ``road/<scene>.json`` of a dataset make_sim wrote, from its ``sim_config.json``
+    (layouts are keyed by seed and scene, so no frame is rendered): datasets made before the
+    road model existed get it. Returns the files written."""
+    import json
+    out = Path(out)
+    path = out / CONFIG_FILE
+    if not path.is_file():
+        raise FileNotFoundError(f'{path}: not a make_sim dataset (no {CONFIG_FILE})')
+    config = SimConfig(**json.loads(path.read_text()))
+    written = []
+    for index in range(config.scenes):
+        scene = build_scene(config, index)
+        write_road(out, scene.name, scene.road_record())
+        written.append(out / 'road' / f'{scene.name}.json')
+    return written

@@ -22,6 +22,7 @@ from shapely.geometry import LineString, Polygon
 from rzdg.sim import barriers
 from rzdg.sim import geometry as geo
 from rzdg.sim.road import LaneSpec, Road
+from rzdg.structures.lanes import lane_statuses
 
 EGO_HALF_WIDTH_M = 0.95
 CORRIDOR_HALF_WIDTH_M = 1.3      # nothing may stand this close to the ego's path
@@ -47,6 +48,10 @@ class Layout:
     speed_mps: float = 10.0
     accel_mps2: float = 0.0
     weave: tuple = (0.0, 100.0)           # in-lane weaving: amplitude m, wavelength m
+    # the roadwork zones' truth: kind, their objects (target ids first .. first + count - 1)
+    # and the status of each lane of the ego's direction (rzdg.structures.lanes)
+    zones: list = field(default_factory=list)
+    s_range: tuple = (0.0, 0.0)           # arc lengths the scene's objects may lie between
 
     def ego_offset(self, s):
         """Lateral offset d of the ego's path at arc length s (flat at s = 0, so the ego starts
@@ -95,6 +100,7 @@ class _Placer:
     def __init__(self, road: Road, corridor):
         self.road, self.corridor = road, corridor
         self.objects, self.polys = [], []
+        self.lateral_m = []          # each kept object's offset d from the centre line
         self.centres = np.zeros((0, 2))
         self.radii = np.zeros(0)
 
@@ -114,6 +120,7 @@ class _Placer:
             if poly.intersection(self.polys[j]).area > 1e-4:
                 return None
         self.objects.append(obj)
+        self.lateral_m.append(float(d))
         self.polys.append(poly)
         self.centres = np.vstack([self.centres, xy])
         self.radii = np.append(self.radii, radius)
@@ -322,15 +329,26 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     road = Road(-d0 * normal, start_yaw_rad, _pieces(rng, kind, compact), lanes)
     layout.road = road
     s_from, s_to = (-10.0, travel_m + 45.0) if compact else (-40.0, travel_m + 130.0)
+    layout.s_range = (s_from, s_to)
     path_s = np.arange(s_from - 20, s_to + 20, 1.0)
     path_xy, _ = road.point(path_s, layout.ego_offset(path_s))
     place = _Placer(road, LineString(path_xy).buffer(CORRIDOR_HALF_WIDTH_M))
     s_end = _place_zone(place, rng, style, lanes, zone, closed, s_zone, shift_args, params,
                         compact)
+    layout.zones = [dict(kind=zone, first=0, count=len(place.objects),
+                         lanes=_zone_statuses(zone, lanes, closed))]
     if not compact and rng.random() < 0.5 and s_end + 15 < s_to:
         s_c = rng.uniform(s_end + 10, min(s_end + 50, s_to))
         d_c = lanes.lane_width_m / 2 if lanes.n_left else lanes.d_min - lanes.shoulder_m - 2.5
+        first = len(place.objects)
         enclosure(place, rng, style, s_c, d_c)
+        if len(place.objects) > first:
+            # the lanes its devices' positions span (the rule of rzdg.structures.lanes)
+            span = place.lateral_m[first:]
+            layout.zones.append(dict(kind='enclosure', first=first,
+                                     count=len(place.objects) - first,
+                                     lanes=lane_statuses(lanes.n_right, lanes.lane_width_m,
+                                                         (min(span), max(span)))))
     targets = place.objects[:]
     for object_id, obj in enumerate(targets):
         obj.object_id = object_id
@@ -358,3 +376,13 @@ def _place_zone(place, rng, style, lanes, zone, closed, s_zone, shift_args, para
     if zone == 'lane_shift':
         return lane_shift(place, rng, style, lanes, *shift_args, params, compact)
     return shoulder(place, rng, style, lanes, s_zone, params, compact)
+
+
+def _zone_statuses(zone: str, lanes, closed: int) -> list[str]:
+    """The ego direction's lane statuses under the zone as laid out: the closed lane, the
+    single lane shifted left around a work area on its right, or a shoulder (all open)."""
+    if zone == 'lane_closure':
+        return ['closed' if k == closed else 'open' for k in range(lanes.n_right)]
+    if zone == 'lane_shift':
+        return ['shift-left'] * lanes.n_right
+    return ['open'] * lanes.n_right

@@ -1,0 +1,74 @@
+"""Closed-lane inference (rzdg.publish.lanes): devices measured across an HD map's road model,
+on a straight road along a known direction and on the simulator's drives, whose recorded zone
+truth the rule must reproduce from the true device positions; the WZDx feed carries it."""
+import numpy as np
+import pytest
+
+from rzdg.format.road import RoadModel
+from rzdg.publish.lanes import across_road_m, zone_impact, zone_lane_statuses
+from rzdg.structures.frames import ENUFrame
+
+FRAME = ENUFrame(48.77, 11.42, 0.0)
+
+
+def _road(lanes=2, width=3.5, heading=(1.0, 0.0)):
+    """A straight road through the frame's origin, travel along ``heading`` (ENU)."""
+    s = np.linspace(-200, 200, 81)
+    xy = np.outer(s, heading)
+    lat, lon, _ = FRAME.to_wgs84(np.column_stack([xy, np.zeros(len(s))]))
+    return RoadModel(np.column_stack([lat, lon]), lanes, 1, width)
+
+
+def _at(d, s=None, heading=(1.0, 0.0)):
+    """lat/lon of points at offsets ``d`` (left positive) and arc lengths ``s``."""
+    d = np.asarray(d, float)
+    s = np.linspace(0, 40, len(d)) if s is None else np.asarray(s, float)
+    h = np.asarray(heading, float)
+    left = np.array([-h[1], h[0]])
+    xy = np.outer(s, h) + np.outer(d, left)
+    lat, lon, _ = FRAME.to_wgs84(np.column_stack([xy, np.zeros(len(d))]))
+    return np.column_stack([lat, lon])
+
+
+@pytest.mark.parametrize('heading', [(1.0, 0.0), (0.0, -1.0), (0.6, 0.8)])
+def test_offsets_across_the_road_are_left_positive_in_any_direction(heading):
+    road = _road(heading=heading)
+    d = across_road_m(_at([-5.0, -1.0, 2.5], heading=heading), road)
+    assert d == pytest.approx([-5.0, -1.0, 2.5], abs=1e-3)
+
+
+def test_a_right_lane_closure_and_a_shoulder_zone():
+    road = _road()
+    closure = _at([-6.8, -6.0, -5.0, -4.0, -3.9, -3.8])       # taper into the right lane
+    assert zone_lane_statuses(closure, road) == ['open', 'closed']
+    impact = zone_impact(closure, road)
+    assert impact['vehicle_impact'] == 'some-lanes-closed-merge-left'
+    assert impact['lanes'] == [dict(order=1, type='general', status='open'),
+                               dict(order=2, type='general', status='closed')]
+    shoulder = _at([-8.2, -7.6, -7.0, -6.95])
+    assert zone_impact(shoulder, road)['vehicle_impact'] == 'all-lanes-open'
+
+
+def test_a_single_lane_covered_shifts_away_from_the_work():
+    road = _road(lanes=1, width=3.0)
+    assert zone_lane_statuses(_at([-3.3, -2.5, -1.0, -0.6]), road) == ['shift-left']
+
+
+def test_the_simulators_zone_truth_follows_the_rule_on_true_positions():
+    """Every zone of 24 full-preset layouts: the lanes inferred from its devices' true
+    positions are the recorded truth (lane closures, shifts, shoulders, enclosures)."""
+    from rzdg.sim.config import SimConfig
+    from rzdg.sim.generator import build_scene
+    config = SimConfig.from_preset('full', scenes=24, seed=4242, frames=150)
+    kinds = set()
+    for index in range(config.scenes):
+        scene = build_scene(config, index)
+        record = scene.road_record()
+        road = RoadModel(np.array(record['centre_line_latlon']), record['lanes_right'],
+                         record['lanes_left'], record['lane_width_m'])
+        where = {oid: (lat, lon) for oid, _, lat, lon, _ in scene.geo_rows()}
+        for zone in record['zones']:
+            kinds.add(zone['kind'])
+            latlon = [where[o] for o in zone['object_ids']]
+            assert zone_lane_statuses(latlon, road) == zone['lanes'], (index, zone['kind'])
+    assert kinds == {'lane_closure', 'lane_shift', 'shoulder', 'enclosure'}
