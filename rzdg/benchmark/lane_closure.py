@@ -1,11 +1,10 @@
 """Lane-closure accuracy (#23): for every roadwork zone a scene's ``road/<scene>.json`` records,
 do the lanes inferred from the geo-localized devices (:mod:`rzdg.publish.lanes`) equal its
-truth? Each published zone (:func:`rzdg.geo.zones.build_zones`) stands for the true zone most
-of its matched devices belong to; a true zone is right when the published zone holding most
-of its devices has its lane statuses. A true zone no published zone stands for is missed."""
+truth? A true zone is judged by the published zone (:func:`rzdg.geo.zones.build_zones`) that
+holds most of its devices: right when that zone's inferred lane statuses are its own. One with
+no device published is missed; one none of whose devices the split's key frames saw (not in
+its evaluated ground truth) is not scored."""
 from __future__ import annotations
-
-from collections import Counter
 
 from rzdg.geo.zones import build_zones
 from rzdg.publish.lanes import zone_lane_statuses
@@ -16,30 +15,32 @@ TARGET_ACCURACY = 0.90     # the issue's target: share of zones with every lane 
 
 def lane_closure_rows(result, zone_link_m: float = 15.0) -> list[dict]:
     """One row per true zone of the scenes of a :class:`~rzdg.geo.run.GeoResult` that have a
-    road model: scene, kind, true and inferred lane statuses and impacts, and whether right."""
+    road model: scene, kind, true and inferred lane statuses and impacts, and whether right.
+    A true zone is judged by the published zone holding most of its devices (matched to
+    them); zones none of whose devices the split's key frames saw are not scored."""
     preds = result.predictions
     zones = build_zones(preds, zone_link_m)
     rows = []
     for scene, road in sorted(result.roads.items()):
-        owner = {oid: k for k, z in enumerate(road.zones) for oid in z.object_ids}
-        best = {}     # true zone -> (its devices in the published zone, that zone's statuses)
-        for zone in (z for z in zones if z['scene'] == scene):
-            votes = Counter(owner.get(preds[m].matched_gt_id) for m in zone['members']
-                            if preds[m].matched_gt_id is not None)
-            votes.pop(None, None)
-            if not votes:
+        published = [z for z in zones if z['scene'] == scene]
+        held = [{preds[m].matched_gt_id for m in z['members']} - {None} for z in published]
+        seen = {g.object_id for g in result.ground_truth.get(scene) or ()}
+        for truth in road.zones:
+            ids = set(truth.object_ids)
+            if not seen & ids:
                 continue
-            truth, count = votes.most_common(1)[0]
-            if count > best.get(truth, (0, None))[0]:
-                latlon = [(preds[m].lat_deg, preds[m].lon_deg) for m in zone['members']]
-                best[truth] = (count, zone_lane_statuses(latlon, road))
-        for k, truth in enumerate(road.zones):
-            inferred = best.get(k, (0, None))[1]
+            counts = [len(ids & h) for h in held]
+            found = max(counts, default=0)
+            inferred = None
+            if found:
+                zone = published[counts.index(found)]
+                inferred = zone_lane_statuses([(preds[m].lat_deg, preds[m].lon_deg)
+                                               for m in zone['members']], road)
             rows.append(dict(scene=scene, kind=truth.kind, lanes=truth.lanes,
                              impact=vehicle_impact(truth.lanes), inferred=inferred,
                              inferred_impact=None if inferred is None else
-                             vehicle_impact(inferred), devices=len(truth.object_ids),
-                             found=best.get(k, (0, None))[0], right=inferred == truth.lanes))
+                             vehicle_impact(inferred), devices=len(ids), seen=len(seen & ids),
+                             found=found, right=inferred == truth.lanes))
     return rows
 
 

@@ -30,6 +30,9 @@ BLOCKS = {
     'geo-speed-table': ('geo_speed.json', readme_tables.geo_speed_table),
     'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
     'suite-times': ('suite_times.json', readme_tables.suite_times_table),
+    'lane-closure-table': ('lane_closure_gt.json', readme_tables.lane_closure_table),
+    'lane-closure-detector-table': ('lane_closure_pointpillars_seed2026.json',
+                                    readme_tables.lane_closure_table),
 }
 MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
 

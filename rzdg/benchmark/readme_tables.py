@@ -290,3 +290,17 @@ def demo_table(rows) -> str:
         lines.append(f'{r["boxes"]:24s} {r["fusion"]:7s} {r["transform"]:9s} '
                      f'{format_prf(r, counts=False)}')
     return '\n'.join(lines)
+
+
+def lane_closure_table(record: dict) -> str:
+    """Lane-closure accuracy per zone kind (``tools/benchmark_geo.py --lanes --json``)."""
+    s = record['summary']
+    where = (f"seeds {', '.join(map(str, record['seeds']))}" if record.get('pred_dir') is None
+             and len(record['seeds']) > 1 else f"seed {record['seeds'][0]}")
+    boxes = 'GT boxes' if record['boxes'] == 'gt' else f"predictions ({record['pred_dir']})"
+    rows = [[f'`{kind}`', f"{k['right']} / {k['zones']}", str(k['missed'])]
+            for kind, k in s['per_kind'].items()]
+    rows.append(['**all**', f"{s['right']} / {s['zones']} = **{s['accuracy']:.3f}** (target "
+                            f"{s['target']:.2f})", str(s['missed'])])
+    return markdown_table([f'zones ({boxes}, {where})', 'lanes right / zones scored',
+                           'no device published'], rows)

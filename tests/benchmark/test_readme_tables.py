@@ -207,3 +207,17 @@ def test_wa_span_table_on_hand_made_json():
     assert rows[2:] == ['| `paper_rig` | 48: 0.07 m, 0 % > 1 m | 40: 2.78 m, 95 % > 1 m |']
     with pytest.raises(ValueError, match='wa_heading_spans'):
         readme_tables.geo_wa_span_table({'conditions': {'x': {}}})
+
+
+def test_lane_closure_table_on_hand_made_json():
+    record = dict(seeds=[3001, 3002], boxes='gt', pred_dir=None, summary=dict(
+        zones=4, right=3, missed=1, accuracy=0.75, target=0.9,
+        per_kind={'enclosure': dict(zones=1, right=0, missed=1),
+                  'lane_closure': dict(zones=3, right=3, missed=0)}))
+    rows = readme_tables.lane_closure_table(record).split('\n')
+    assert rows[0].startswith('| zones (GT boxes, seeds 3001, 3002) |')
+    assert rows[2:] == ['| `enclosure` | 0 / 1 | 1 |', '| `lane_closure` | 3 / 3 | 0 |',
+                        '| **all** | 3 / 4 = **0.750** (target 0.90) | 1 |']
+    detector = dict(record, seeds=[2026], boxes='pred', pred_dir='p')
+    assert readme_tables.lane_closure_table(detector).startswith(
+        '| zones (predictions (p), seed 2026) |')
