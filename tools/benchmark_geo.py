@@ -37,6 +37,10 @@ or from an existing dataset (``--data ROOT --split val``, its own poses).
    (:mod:`rzdg.benchmark.lane_closure`; the road model of ``road/<scene>.json`` as the map) on
    ``--data`` (and ``--pred``), else on RZDG-Sim drives of ``--suite-seeds`` with GT boxes.
 
+7. ``--annotation-sweep``: how much per-frame annotation error of the GT boxes the paper's real
+   numbers would need (:mod:`rzdg.benchmark.annotation_sweep`): the paper's LF / WA on the
+   suite's ``paper_real`` drives with label centre errors of 0 ... 0.5 m per axis.
+
 5. ``--suite``: the benchmark behind ``benchmarks/results/geo.json`` (:mod:`rzdg.benchmark.geo_suite`):
    GT boxes on RZDG-Sim drives under the paper's regimes (its rig exact, its simulator's noise,
    its real RTK rig) and the realistic rig (lever arm, GNSS/INS biases), our pipeline and the
@@ -183,6 +187,27 @@ def lane_closure(args, argv: list) -> dict:
     return report
 
 
+def annotation_sweep(args, argv: list) -> dict:
+    """Section 7 of the module doc (rzdg.benchmark.annotation_sweep), printed and written."""
+    from rzdg.benchmark.annotation_sweep import run_annotation_sweep
+    seeds = list(args.suite_seeds or geo_suite_seeds())
+    result = run_annotation_sweep(seeds, workers=args.workers)
+    paper = result['paper_f1']
+    for sigma, row in result['mean_f1'].items():
+        print(f"sigma {sigma} m: " + ', '.join(f'{k} {v:.3f}' for k, v in row.items()))
+    print('paper (Table V, real GT boxes): ' + ', '.join(f'{k} {v}' for k, v in paper.items()))
+    report = dict(command='python tools/benchmark_geo.py ' + shlex.join(argv),
+                  commit=git_commit(REPO), machine=machine_description(), **result)
+    if args.json:
+        atomic_dump_json(args.json, report)
+    return report
+
+
+def geo_suite_seeds() -> tuple:
+    from rzdg.benchmark.geo_suite import SUITE_SEEDS
+    return SUITE_SEEDS
+
+
 def drift_check(path) -> int:
     """``--check``: 0 when the recorded check case reproduces, else 1 (differences printed)."""
     from rzdg.benchmark.geo_suite import drifted, rerun_check
@@ -303,6 +328,9 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument('--suite-seeds', type=int, nargs='+', help='seeds of --suite '
                         '(default rzdg.benchmark.geo_suite.SUITE_SEEDS)')
     parser.add_argument('--workers', type=int, default=1, help='simulator processes (--suite)')
+    parser.add_argument('--annotation-sweep', action='store_true',
+                        help="the paper's pipeline on paper_real drives with per-frame label "
+                             'centre errors (section 7; --suite-seeds, --json)')
     parser.add_argument('--lanes', action='store_true',
                         help='lane-closure accuracy (section 6): on --data [--pred], else on '
                              'RZDG-Sim drives of --suite-seeds with GT boxes')
@@ -323,6 +351,8 @@ def main(argv=None):
         return suite(args, argv)
     if args.lanes:
         return lane_closure(args, argv)
+    if args.annotation_sweep:
+        return annotation_sweep(args, argv)
     if args.sweep_confidence:
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')

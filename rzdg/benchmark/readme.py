@@ -31,6 +31,8 @@ BLOCKS = {
     'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
     'suite-times': ('suite_times.json', readme_tables.suite_times_table),
     'lane-closure-table': ('lane_closure_gt.json', readme_tables.lane_closure_table),
+    'annotation-sweep-table': ('geo_annotation_sweep.json',
+                               readme_tables.annotation_sweep_table),
     'lane-closure-detector-table': ('lane_closure_pointpillars_seed2026.json',
                                     readme_tables.lane_closure_table),
 }

@@ -304,3 +304,16 @@ def lane_closure_table(record: dict) -> str:
                             f"{s['target']:.2f})", str(s['missed'])])
     return markdown_table([f'zones ({boxes}, {where})', 'lanes right / zones scored',
                            'no device published'], rows)
+
+
+def annotation_sweep_table(record: dict) -> str:
+    """The paper's LF / WA mean F1 against the labels' per-frame centre error
+    (``tools/benchmark_geo.py --annotation-sweep --json``), the paper's real figures beside."""
+    paper = record['paper_f1']
+    rows = [[f'{sigma} m', f"{row['paper_lf']:.3f}", f"{row['paper_wa']:.3f}"]
+            for sigma, row in record['mean_f1'].items()]
+    rows.append(["paper's real GT boxes (Table V)", _paper_f1(paper['paper_lf']),
+                 _paper_f1(paper['paper_wa'])])
+    seeds = ', '.join(map(str, record['seeds']))
+    return markdown_table((f'label centre error per axis (`{record["condition"]}`, seeds '
+                           f'{seeds})', 'paper LF F1', 'paper WA F1'), rows)

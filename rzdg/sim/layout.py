@@ -338,17 +338,7 @@ def make_layout(rng, start_yaw_rad: float, duration_s: float, compact: bool,
     layout.zones = [dict(kind=zone, first=0, count=len(place.objects),
                          lanes=_zone_statuses(zone, lanes, closed))]
     if not compact and rng.random() < 0.5 and s_end + 15 < s_to:
-        s_c = rng.uniform(s_end + 10, min(s_end + 50, s_to))
-        d_c = lanes.lane_width_m / 2 if lanes.n_left else lanes.d_min - lanes.shoulder_m - 2.5
-        first = len(place.objects)
-        enclosure(place, rng, style, s_c, d_c)
-        if len(place.objects) > first:
-            # the lanes its devices' positions span (the rule of rzdg.structures.lanes)
-            span = place.lateral_m[first:]
-            layout.zones.append(dict(kind='enclosure', first=first,
-                                     count=len(place.objects) - first,
-                                     lanes=lane_statuses(lanes.n_right, lanes.lane_width_m,
-                                                         (min(span), max(span)))))
+        _add_enclosure(place, rng, style, lanes, layout, s_end, s_to)
     targets = place.objects[:]
     for object_id, obj in enumerate(targets):
         obj.object_id = object_id
@@ -386,3 +376,17 @@ def _zone_statuses(zone: str, lanes, closed: int) -> list[str]:
     if zone == 'lane_shift':
         return ['shift-left'] * lanes.n_right
     return ['open'] * lanes.n_right
+
+
+def _add_enclosure(place, rng, style, lanes, layout, s_end, s_to):
+    """A work pit after the zone, with its truth: the lanes its devices' positions span (the
+    rule of rzdg.structures.lanes)."""
+    s_c = rng.uniform(s_end + 10, min(s_end + 50, s_to))
+    d_c = lanes.lane_width_m / 2 if lanes.n_left else lanes.d_min - lanes.shoulder_m - 2.5
+    first = len(place.objects)
+    enclosure(place, rng, style, s_c, d_c)
+    if len(place.objects) > first:
+        span = place.lateral_m[first:]
+        layout.zones.append(dict(kind='enclosure', first=first, count=len(place.objects) - first,
+                                 lanes=lane_statuses(lanes.n_right, lanes.lane_width_m,
+                                                     (min(span), max(span)))))

@@ -221,3 +221,14 @@ def test_lane_closure_table_on_hand_made_json():
     detector = dict(record, seeds=[2026], boxes='pred', pred_dir='p')
     assert readme_tables.lane_closure_table(detector).startswith(
         '| zones (predictions (p), seed 2026) |')
+
+
+def test_annotation_sweep_table_on_hand_made_json():
+    record = dict(condition='paper_real', seeds=[3001], paper_f1=dict(paper_lf=0.892,
+                                                                      paper_wa=0.749),
+                  mean_f1={'0': dict(paper_lf=0.995, paper_wa=0.831),
+                           '0.3': dict(paper_lf=0.9, paper_wa=0.75)})
+    rows = readme_tables.annotation_sweep_table(record).split('\n')
+    assert rows[0].startswith('| label centre error per axis (`paper_real`, seeds 3001) |')
+    assert rows[2:] == ['| 0 m | 0.995 | 0.831 |', '| 0.3 m | 0.900 | 0.750 |',
+                        "| paper's real GT boxes (Table V) | .892 | .749 |"]
