@@ -1,7 +1,11 @@
 """Release a checkpoint's weights alone: no optimizer state or message hub, optionally stored
-in float16 (half the size; loading casts back to the model's float32 parameters)."""
+in float16 (half the size; loading casts back to the model's float32 parameters). The state
+dict keeps its module versions (``_metadata``): mmdet3d's sparse convolutions read them to tell
+spconv 2.x kernels from 1.x ones, and permute a kernel they take for 1.x."""
 from __future__ import annotations
 
+import copy
+from collections import OrderedDict
 from pathlib import Path
 
 
@@ -16,8 +20,11 @@ def publish_weights(ckpt, out, half: bool = False) -> Path:
     if 'state_dict' not in state:
         raise ValueError(f'{ckpt}: no state_dict (not an mmengine checkpoint)')
     dtype = torch.float16 if half else torch.float32
-    weights = {k: v.to(dtype) if v.is_floating_point() else v
-               for k, v in state['state_dict'].items()}
+    source = state['state_dict']
+    weights = OrderedDict((k, v.to(dtype) if v.is_floating_point() else v)
+                          for k, v in source.items())
+    if getattr(source, '_metadata', None) is not None:
+        weights._metadata = copy.deepcopy(source._metadata)
     meta = {k: v for k, v in state.get('meta', {}).items()
             if k in ('epoch', 'iter', 'mmengine_version', 'experiment_name')}
     meta['weights_dtype'] = str(dtype).replace('torch.', '')

@@ -240,3 +240,28 @@ def test_divergence_names_the_first_non_finite_loss_and_the_last_validation_befo
     assert out['last_val_before'] == {'iter': 40, 'RZDG/road_beacon_3D_AP40_moderate': 2.8}
     finite = dict(curve, train=[r for r in curve['train'] if r['loss'] == r['loss']])
     assert lb.divergence(finite) is None
+
+
+def test_published_weights_load_into_sparse_convolutions_unpermuted(tmp_path):
+    """mmdet3d's sparse convolutions permute a kernel whose state dict lacks the module
+    versions (they take it for spconv 1.x): the released float16 weights of a SECOND-style
+    sparse encoder (MVXNet's) must load as trained, without a size mismatch."""
+    from mmdet3d.models.middle_encoders import SparseEncoder
+    from mmengine.runner import load_checkpoint
+
+    from rzdg.utils.publish import publish_weights
+    torch.manual_seed(0)
+    kwargs = dict(in_channels=4, sparse_shape=[9, 16, 16], order=('conv', 'norm', 'act'),
+                  encoder_channels=((8,), (8, 8)), encoder_paddings=((1,), (1, 1)),
+                  base_channels=8, output_channels=16)
+    trained = SparseEncoder(**kwargs)
+    ckpt = tmp_path / 'iter_1.pth'
+    torch.save({'state_dict': trained.state_dict(), 'meta': {'iter': 1}}, ckpt)
+    out = publish_weights(ckpt, tmp_path / 'w16.pth', half=True)
+    loaded = SparseEncoder(**kwargs)
+    for p in loaded.parameters():
+        torch.nn.init.zeros_(p)
+    load_checkpoint(loaded, str(out), map_location='cpu', strict=True)
+    for (name, want), got in zip(trained.state_dict().items(), loaded.state_dict().values()):
+        if want.is_floating_point():
+            assert torch.allclose(got, want.half().float()), name
