@@ -59,8 +59,8 @@ def test_demo_prints_detector_rows(tmp_path, capsys):
 def test_demo_writes_the_wzdx_feeds(tmp_path):
     """The map-user outputs: both WZDx 4.2 feeds, valid, one device per published object."""
     from rzdg.publish.wzdx_spec import device_feed_errors, work_zone_feed_errors
-    assert demo.main(['--out', str(tmp_path), '--scenes', '1', '--frames', '12',
-                      '--no-detector']) == 0
+    assert run_tool('demo', ['--out', tmp_path, '--scenes', 1, '--frames', 12,
+                             '--no-detector']) == 0
     work = json.loads((tmp_path / demo.WZDX_WORK_ZONES).read_text())
     devices = json.loads((tmp_path / demo.WZDX_DEVICES).read_text())
     assert work_zone_feed_errors(work) == [] and device_feed_errors(devices) == []
