@@ -89,3 +89,13 @@ def sim_root(tmp_path_factory):
                      overwrite=True)
     create_infos(root)
     return root
+
+
+@pytest.fixture(scope='session')
+def road_drive(tmp_path_factory):
+    """Three small RZDG-Sim drives (seed 123, 6 frames each, one roadwork zone per scene) with
+    their road models and zone truth (road/<scene>.json). Read-only: copy it to change it."""
+    from rzdg.sim import generate_dataset
+    root = tmp_path_factory.mktemp('rzdg_road_drive') / 'sim'
+    generate_dataset(root, preset='small', scenes=3, frames=6, seed=123, progress=False)
+    return root

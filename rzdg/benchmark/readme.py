@@ -22,24 +22,25 @@ BLOCKS = {
     'learning-table-iv': ('learning.json', lambda d: readme_tables.table_iv(d['models'])),
     'demo-table': ('demo.json', _demo_table),
     'geo-suite-table': ('geo.json', readme_tables.geo_suite_table),
+    'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
     'sim-stats-table': ('sim_stats.json', readme_tables.sim_stats_table),
-    'barrier-recall-table': ('detection_errors_pointpillars_seed2026.json',
-                             readme_tables.recall_by_range_table),
-    'mvxnet-recall-table': ('detection_errors_mvxnet_seed2026.json',
-                            readme_tables.recall_by_range_table),
-    'mvxnet-no-image-recall-table': ('detection_errors_mvxnet_no_image_seed2026.json',
-                                     readme_tables.recall_by_range_table),
     'noise-validation-table': ('noise_validation_pointpillars_seed7.json',
                                readme_tables.noise_validation_table),
     'geo-speed-table': ('geo_speed.json', readme_tables.geo_speed_table),
-    'geo-wa-span-table': ('geo.json', readme_tables.geo_wa_span_table),
     'suite-times': ('suite_times.json', readme_tables.suite_times_table),
-    'lane-closure-table': ('lane_closure_gt.json', readme_tables.lane_closure_table),
     'annotation-sweep-table': ('geo_annotation_sweep.json',
                                readme_tables.annotation_sweep_table),
-    'lane-closure-detector-table': ('lane_closure_pointpillars_seed2026.json',
-                                    readme_tables.lane_closure_table),
 }
+# tools/analyze_detections.py reports, rendered as recall by range
+BLOCKS.update((name, (f'detection_errors_{run}_seed2026.json',
+                      readme_tables.recall_by_range_table))
+              for name, run in (('barrier-recall-table', 'pointpillars'),
+                                ('mvxnet-recall-table', 'mvxnet'),
+                                ('mvxnet-no-image-recall-table', 'mvxnet_no_image')))
+# tools/benchmark_geo.py --lanes reports
+BLOCKS.update((name, (f'lane_closure_{run}.json', readme_tables.lane_closure_table))
+              for name, run in (('lane-closure-table', 'gt'),
+                                ('lane-closure-detector-table', 'pointpillars_seed2026')))
 MARKER = re.compile(r'<!-- rzdg:(begin|end) (\S+) -->')
 
 

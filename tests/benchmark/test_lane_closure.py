@@ -1,5 +1,5 @@
 """Lane-closure accuracy (rzdg.benchmark.lane_closure) and the lanes in the WZDx feed, on a
-small RZDG-Sim drive with GT boxes: every zone right, a falsified truth caught, a dataset
+small RZDG-Sim road_drive with GT boxes: every zone right, a falsified truth caught, a dataset
 without road models refused with the fix."""
 import json
 import shutil
@@ -10,25 +10,17 @@ from rzdg.benchmark.lane_closure import lane_closure_rows, lane_report, summariz
 from rzdg.geo.run import run_geoloc
 
 
-@pytest.fixture(scope='module')
-def drive(tmp_path_factory):
-    from rzdg.sim import generate_dataset
-    root = tmp_path_factory.mktemp('lanes') / 'sim'
-    generate_dataset(root, preset='small', scenes=3, frames=6, seed=123, progress=False)
-    return root
-
-
-def test_gt_boxes_get_every_zone_right(drive):
-    report = lane_report(drive, 'all')
+def test_gt_boxes_get_every_zone_right(road_drive):
+    report = lane_report(road_drive, 'all')
     summary = report['summary']
     assert summary['zones'] == 3 and summary['right'] == 3 and summary['accuracy'] == 1.0
     assert {r['kind'] for r in report['rows']} >= {'lane_shift'}
     assert all(r['inferred'] == r['lanes'] and r['found'] > 0 for r in report['rows'])
 
 
-def test_a_falsified_truth_is_counted_wrong(drive, tmp_path):
+def test_a_falsified_truth_is_counted_wrong(road_drive, tmp_path):
     copy = tmp_path / 'copy'
-    shutil.copytree(drive, copy)
+    shutil.copytree(road_drive, copy)
     path = sorted((copy / 'road').glob('*.json'))[0]
     record = json.loads(path.read_text())
     zone = record['zones'][0]
@@ -40,17 +32,17 @@ def test_a_falsified_truth_is_counted_wrong(drive, tmp_path):
     assert summarize_rows(rows)['right'] == len(rows) - 1
 
 
-def test_a_dataset_without_road_models_is_refused_with_the_fix(drive, tmp_path):
+def test_a_dataset_without_road_models_is_refused_with_the_fix(road_drive, tmp_path):
     copy = tmp_path / 'no_road'
-    shutil.copytree(drive, copy)
+    shutil.copytree(road_drive, copy)
     shutil.rmtree(copy / 'road')
     with pytest.raises(FileNotFoundError, match='--road-only'):
         lane_report(copy, 'all')
 
 
-def test_the_work_zone_feed_carries_the_inferred_lanes(drive, tmp_path):
+def test_the_work_zone_feed_carries_the_inferred_lanes(road_drive, tmp_path):
     from rzdg.publish.lanes import zone_impact
-    result = run_geoloc(drive, 'all', progress=False)
+    result = run_geoloc(road_drive, 'all', progress=False)
     result.write(wzdx=tmp_path / 'wz.geojson')        # validated before it is written
     events = json.loads((tmp_path / 'wz.geojson').read_text())['features']
     assert events

@@ -9,16 +9,8 @@ from cli_lib import tool_main
 from rzdg.format import RZDGFormatError, RZDGRoot, read_road
 
 
-@pytest.fixture(scope='module')
-def drive(tmp_path_factory):
-    from rzdg.sim import generate_dataset
-    root = tmp_path_factory.mktemp('road') / 'sim'
-    generate_dataset(root, preset='small', scenes=2, frames=4, seed=31, progress=False)
-    return root
-
-
-def test_every_scene_has_a_road_model_whose_zones_are_its_surveyed_objects(drive):
-    data = RZDGRoot(drive)
+def test_every_scene_has_a_road_model_whose_zones_are_its_surveyed_objects(road_drive):
+    data = RZDGRoot(road_drive)
     for scene in data.scenes():
         road = data.road(scene)
         assert road.lanes_right >= 1 and road.lane_width_m > 2.5 and len(road.centre_latlon) > 10
@@ -28,12 +20,12 @@ def test_every_scene_has_a_road_model_whose_zones_are_its_surveyed_objects(drive
     assert data.road('no_such_scene') is None
 
 
-def test_road_only_rewrites_the_same_files(drive, tmp_path):
+def test_road_only_rewrites_the_same_files(road_drive, tmp_path):
     copy = tmp_path / 'copy'
-    shutil.copytree(drive, copy)
+    shutil.copytree(road_drive, copy)
     shutil.rmtree(copy / 'road')
     assert tool_main('make_sim')(['--out', str(copy), '--road-only']) == 0
-    for path in sorted((drive / 'road').glob('*.json')):
+    for path in sorted((road_drive / 'road').glob('*.json')):
         assert (copy / 'road' / path.name).read_bytes() == path.read_bytes()
     assert tool_main('make_sim')(['--out', str(tmp_path / 'nothing'), '--road-only']) == 2
 
@@ -44,8 +36,8 @@ def test_road_only_rewrites_the_same_files(drive, tmp_path):
     (lambda r: r['zones'][0].update(lanes=['open', 'gone']), 'zones[0].lanes: expected'),
     (lambda r: r.update(lanes_right=0), 'lanes_right must be >= 1'),
 ])
-def test_a_malformed_road_file_is_named_with_its_field(drive, tmp_path, change, message):
-    record = json.loads(next((drive / 'road').glob('*.json')).read_text())
+def test_a_malformed_road_file_is_named_with_its_field(road_drive, tmp_path, change, message):
+    record = json.loads(next((road_drive / 'road').glob('*.json')).read_text())
     record['zones'] = record['zones'] or [dict(kind='x', object_ids=[], lanes=['open'])]
     change(record)
     path = tmp_path / 'sim_0000.json'
