@@ -82,7 +82,6 @@ from rzdg.benchmark.learning import TUNING_SEEDS  # noqa: E402
 from rzdg.geo.config import DEFAULT_CONFIG, GEO_TUNING_SEED, load_geoloc_config  # noqa: E402
 from rzdg.geo.pipeline import localize_scene  # noqa: E402
 from rzdg.utils.io import atomic_dump_json  # noqa: E402
-from rzdg.benchmark import geo_bench  # noqa: E402
 from rzdg.benchmark.geo_bench import (CONDITIONS, PIPELINES, REGIMES,  # noqa: E402
                                       accuracy_report, sim_dataset, speed_report,
                                       synth_dataset)
@@ -177,7 +176,7 @@ def lane_closure(args, argv: list) -> dict:
     report = dict(command='python tools/benchmark_geo.py ' + shlex.join(argv),
                   commit=git_commit(REPO), machine=machine_description(), seeds=seeds,
                   data=str(args.data) if args.data else f'RZDG-Sim full, {args.scenes} scenes '
-                  f"per seed, {geo_bench.REGIMES['real']}",
+                  f"per seed, {REGIMES['real']}",
                   pred_dir=None if args.pred is None else str(args.pred),
                   boxes='pred' if args.pred else 'gt', summary=summary,
                   runs={k: dict(summary=v['summary'], geo=v['geo']) for k, v in runs.items()},
@@ -190,7 +189,8 @@ def lane_closure(args, argv: list) -> dict:
 def annotation_sweep(args, argv: list) -> dict:
     """Section 7 of the module doc (rzdg.benchmark.annotation_sweep), printed and written."""
     from rzdg.benchmark.annotation_sweep import run_annotation_sweep
-    seeds = list(args.suite_seeds or geo_suite_seeds())
+    from rzdg.benchmark.geo_suite import SUITE_SEEDS
+    seeds = list(args.suite_seeds or SUITE_SEEDS)
     result = run_annotation_sweep(seeds, workers=args.workers)
     paper = result['paper_f1']
     for sigma, row in result['mean_f1'].items():
@@ -201,11 +201,6 @@ def annotation_sweep(args, argv: list) -> dict:
     if args.json:
         atomic_dump_json(args.json, report)
     return report
-
-
-def geo_suite_seeds() -> tuple:
-    from rzdg.benchmark.geo_suite import SUITE_SEEDS
-    return SUITE_SEEDS
 
 
 def drift_check(path) -> int:

@@ -3,7 +3,7 @@ config the way the command line does, run the pre-training checks, train, test, 
 dataset into info files. ``tools/*.py`` are argparse wrappers around these.
 
 Names load their module on first use, so ``create_infos`` does not import torch."""
-from importlib import import_module
+from rzdg.utils.lazy import lazy_getattr
 
 _HOMES = {
     'load_config': 'config', 'build_train_config': 'config', 'build_test_config': 'config',
@@ -14,8 +14,4 @@ _HOMES = {
 }
 __all__ = list(_HOMES)
 
-
-def __getattr__(name):
-    if name not in _HOMES:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    return getattr(import_module(f'{__name__}.{_HOMES[name]}'), name)
+__getattr__ = lazy_getattr(__name__, _HOMES)

@@ -11,6 +11,7 @@ from pathlib import Path
 
 from rzdg.benchmark.geo_suite import (CONDITIONS, DRIVES, PIPELINES, SUITE_SEEDS, make_drives,
                                       pipeline_config)
+from rzdg.benchmark.geo_eval import load_all, score
 from rzdg.geo.config import load_geoloc_config
 
 CONDITION = 'paper_real'
@@ -25,14 +26,20 @@ def annotation_noise(sigma_m: float, seed: int):
 
 
 def sweep_drives(root: Path, seed: int, sigmas=SIGMAS_M, pipelines=SWEPT_PIPELINES) -> dict:
-    """``{sigma: {pipeline: F1}}`` on one seed's drives."""
-    from rzdg.geo.run import run_geoloc
+    """``{sigma: {pipeline: F1}}`` on one seed's drives: the scenes read once per sigma (the
+    swept pipelines differ in their fusion only, so they share the heading correction)."""
     configs = {name: load_geoloc_config(pipeline_config(name), **PIPELINES[name][2])
                for name in pipelines}
-    return {f'{s:g}': {name: round(run_geoloc(root, 'all', config=cfg,
-                                              noise=annotation_noise(s, seed),
-                                              progress=False).results['f1'], 4)
-                       for name, cfg in configs.items()} for s in sigmas}
+    headings = {repr(cfg['headings']) for cfg in configs.values()}
+    if len(headings) != 1:
+        raise ValueError(f'the swept pipelines {pipelines} correct headings differently')
+    out = {}
+    for s in sigmas:
+        scenes = load_all(root, 'all', annotation_noise(s, seed),
+                          next(iter(configs.values()))['headings'])
+        out[f'{s:g}'] = {name: round(score(scenes, cfg)['f1'], 4)
+                         for name, cfg in configs.items()}
+    return out
 
 
 def run_annotation_sweep(seeds=SUITE_SEEDS, sigmas=SIGMAS_M, workers: int = 1,

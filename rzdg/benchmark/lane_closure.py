@@ -59,12 +59,14 @@ def summarize_rows(rows: list[dict]) -> dict:
 def lane_report(root, split: str = 'all', pred_dir=None, config=None) -> dict:
     """Geo-localize a split (labels, or ``pred_dir``'s predictions) and score its zones' lanes:
     the rows, their summary and the run's geo P / R / F1."""
+    from pathlib import Path
+
     from rzdg.geo.run import run_geoloc
-    result = run_geoloc(root, split, pred_dir, config, progress=False)
-    rows = lane_closure_rows(result)
-    if not result.roads:
+    if not any((Path(root) / 'road').glob('*.json')):     # before any geo-localization
         raise FileNotFoundError(f'{root}: no road/<scene>.json (road model and zone truth); '
                                 'python tools/make_sim.py --out ROOT --road-only writes them '
                                 'for a make_sim dataset')
+    result = run_geoloc(root, split, pred_dir, config, progress=False)
+    rows = lane_closure_rows(result)
     geo = {k: result.results[k] for k in ('precision', 'recall', 'f1')}
     return dict(rows=rows, summary=summarize_rows(rows), geo=geo)

@@ -3,11 +3,12 @@ tracklet -> confidence (objects confirmed by evidence) -> WGS84 -> evaluation ag
 objects.
 
 :func:`rzdg.geo.run.run_geoloc` is the whole thing on a split (``tools/geoloc.py``,
-``RZDGGeoMetric`` and ``make demo`` call it); here are its per-scene steps, :func:`load_scene` (reading by :mod:`rzdg.datasets.scenes`, simulated
-noise from the caller, e.g. :class:`rzdg.sim.noise.NoiseConfig`), :func:`track_scene`,
-:func:`fuse_scene` (together :func:`localize_scene`); :func:`rzdg.geo.metrics.evaluate`
-scores them (the benchmark times the steps).  Needs numpy / scipy / filterpy / pyproj / shapely only; neither the
-simulator nor OpenCV is imported.
+``RZDGGeoMetric`` and ``make demo`` call it); here are its per-scene steps: :func:`load_scene`
+(reading by :mod:`rzdg.datasets.scenes`, simulated noise from the caller, e.g.
+:class:`rzdg.sim.noise.NoiseConfig`), :func:`track_scene` and :func:`fuse_scene` (together
+:func:`localize_scene`); :func:`rzdg.geo.metrics.evaluate` scores them (the benchmark times the
+steps). Needs numpy / scipy / filterpy / pyproj / shapely only; neither the simulator nor
+OpenCV is imported.
 """
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ import numpy as np
 from rzdg.format import RZDGRoot
 from rzdg.datasets.scenes import SceneData, read_scene
 from rzdg.geo.confidence import combine, confirmed, consistency, in_fov, visibility_ratio
-from rzdg.geo.config import confidence_params, fusion_params, load_geoloc_config
+from rzdg.geo.config import GeoLocConfig, confidence_params, fusion_params, load_geoloc_config
 from rzdg.geo.exact import SceneFrame
 from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet,
                              observation_enu, observation_sigma_m)
@@ -156,6 +157,12 @@ class SceneTracks:
     tracklets: list
 
 
+def _loaded(config) -> GeoLocConfig:
+    """A config already loaded (a GeoLocConfig) as it is, else loaded: the stages of one
+    scene read their caller's config without copying it again."""
+    return config if isinstance(config, GeoLocConfig) else load_geoloc_config(config)
+
+
 def tracker_inputs(scene: SceneData, config: dict) -> tuple[SceneFrame, dict, list[dict]]:
     """The scene's geometry, its detections flattened (``frame_idx``, ``rect``, ``ranges``,
     ``scores``) and the per-frame inputs of :meth:`RZDGTracker.track` in the config's tracking
@@ -179,7 +186,7 @@ def tracker_inputs(scene: SceneData, config: dict) -> tuple[SceneFrame, dict, li
 def track_scene(scene: SceneData, config: dict | None = None) -> SceneTracks:
     """Track a scene's boxes with the config's tracker (the first stage of
     :func:`localize_scene`)."""
-    config = load_geoloc_config(config)
+    config = _loaded(config)
     if not scene.frames:
         empty = np.zeros(0)
         return SceneTracks(scene, None, empty.astype(np.int64), np.zeros((0, 3)), empty, empty,
@@ -195,7 +202,7 @@ def fuse_scene(tracks: SceneTracks, config: dict | None = None,
     static object, weigh each object's evidence and place it in WGS84 (the second stage of
     :func:`localize_scene`); ``confirm``: drop the objects below the config's
     ``confidence.min_confidence``."""
-    config = load_geoloc_config(config)
+    config = _loaded(config)
     fusion, transform = config['fusion']['method'], config['transform']['method']
     scene, geo, tracklets = tracks.scene, tracks.geo, tracks.tracklets
     if not tracklets:
@@ -240,7 +247,7 @@ def localize_scene(scene: SceneData, config: dict | None = None,
     the geo config (:func:`rzdg.geo.config.load_geoloc_config`; None: the default) says:
     :func:`track_scene`, then :func:`fuse_scene`. ``confirm``: drop the objects below the
     config's ``confidence.min_confidence`` (False: keep all, e.g. to sweep that threshold)."""
-    config = load_geoloc_config(config)
+    config = _loaded(config)
     fusion, transform = config['fusion']['method'], config['transform']['method']
     if fusion not in FUSIONS:
         raise ValueError(f'unknown fusion {fusion!r}; expected one of {FUSIONS}')

@@ -4,15 +4,11 @@
 ``build_scene`` / ``render_frame`` give the ground truth behind the files (for tests).
 Names load their module on first use, so ``rzdg.sim.noise`` alone does not import OpenCV.
 """
-from importlib import import_module
+from rzdg.utils.lazy import lazy_getattr
 
 _HOMES = {'SimConfig': 'config', 'Scene': 'generator', 'build_scene': 'generator',
           'generate_dataset': 'generator', 'make_rig': 'generator',
           'render_frame': 'generator', 'split_scenes': 'generator'}
 __all__ = list(_HOMES)
 
-
-def __getattr__(name):
-    if name not in _HOMES:
-        raise AttributeError(f'module {__name__!r} has no attribute {name!r}')
-    return getattr(import_module(f'{__name__}.{_HOMES[name]}'), name)
+__getattr__ = lazy_getattr(__name__, _HOMES)
