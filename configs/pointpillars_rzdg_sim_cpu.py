@@ -45,12 +45,13 @@ train_dataloader = dict(batch_size=4, num_workers=2, persistent_workers=True,
 val_dataloader = dict(num_workers=1, dataset=dict(pipeline=test_pipeline))
 test_dataloader = val_dataloader
 
-# 2,400 iterations (paper 80 epochs of batch 48), the same one-cycle AdamW (beta1 0.95 -> 0.85
+# 3,600 iterations (paper 80 epochs of batch 48), the same one-cycle AdamW (beta1 0.95 -> 0.85
 # -> 0.95: see _base_/schedules/pointpillars_rzdg.py). The learning benchmark's TrainBudgetHook
-# shrinks the whole schedule to what fits its 60 min: 1.6-1.8 s per iteration measured on an
-# idle 2-core machine (tuning seed 7) fit ~2,000, a 3 s/iter machine ~1,150: the recipe uses
-# whatever budget the machine gives instead of leaving a fast machine idle.
-max_iters = 2400
+# shrinks the whole schedule to what fits its 60 min, so the recipe uses whatever budget the
+# machine gives: the 2,400-iteration schedule took 47.8 min on an idle 2-core machine
+# (1.0-1.4 s/iter) with the barrier AP still rising at its last validations, so the recipe is
+# longer and the budget, not it, ends a run; a 3 s/iter machine fits ~1,150.
+max_iters = 3600
 lr = 1e-3
 param_scheduler = [
     dict(type='CosineAnnealingLR', T_max=max_iters * 0.4, eta_min=lr * 10, begin=0,

@@ -1,7 +1,7 @@
 """Learning benchmark: train the CPU recipes on fresh RZDG-Sim data and compare with the paper.
 
     python tools/benchmark_learning.py --models pointpillars smoke --seed 2026 --out DIR
-        [--budget-min M] [--data DIR] [--scenes N] [--frames N] [--results JSON]
+        [--budget-min M] [--data DIR] [--scenes N] [--frames N] [--results JSON] [--data-only]
 
 Generates RZDG-Sim from ``--seed`` (unless ``--data`` names a ready root), runs create_data,
 trains each ``configs/<model>_rzdg_sim_cpu.py`` within its wall-time budget (TrainBudgetHook),
@@ -48,6 +48,10 @@ def parse_args(argv=None):
                    help='merge the summary into this JSON (machine, commit, seed, times)')
     p.add_argument('--report', type=Path, metavar='JSON',
                    help='only print the tables of a summary.json or a results JSON')
+    p.add_argument('--data-only', action='store_true',
+                   help="generate (or reuse) OUT/data_seed<SEED> with the benchmark's settings "
+                   'and stop: the tuning data, e.g. --seed 7 --allow-tuning-seed --out '
+                   'work_dirs/tuning')
     p.add_argument('--allow-tuning-seed', action='store_true',
                    help='allow a tuning seed (the results are then not for reporting)')
     args = p.parse_args(argv)
@@ -171,6 +175,9 @@ def main(argv=None):
         return
     args.out.mkdir(parents=True, exist_ok=True)
     data = prepare_data(args)
+    if args.data_only:
+        print(f'[data] {data} ready')
+        return
     summary_path = args.out / 'summary.json'
     summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
     for model in args.models:
