@@ -7,10 +7,10 @@
 # key frames to die. Each frame's detections first go through a BEV NMS at IoU 0.1 per class
 # (rzdg/tracking/preprocess.py): the detector's own NMS keeps overlaps up to 0.4, so that
 # barriers set end to end survive, and its duplicates would be born as tracks. Chosen on tuning
-# seed 7 with the confidence thresholds below (best F1 per class over min_confidence, by nms_iou
-# None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.887 / 0.898 / 0.898 / 0.898 / 0.898, barrier
-# 0.462 / 0.515 / 0.562 / 0.543 / 0.514 (each sweep as in the confidence comment, with
-# `--config` a copy of this file with that nms_iou).
+# seed 7 with the confidence thresholds below (best F1 per class over min_confidence, all 20
+# scenes, by nms_iou None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.851 / 0.864 / 0.864 / 0.864 /
+# 0.864, barrier 0.514 / 0.633 / 0.679 / 0.648 / 0.572 (each sweep as in the confidence comment,
+# with `--config` a copy of this file with that nms_iou).
 tracker = dict(
     type='RZDGTracker',
     score_thr=0.2,
@@ -47,24 +47,31 @@ confidence = dict(
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
     # Weights and thresholds chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim,
-    # val split: 4 scenes, 100 key frames at 2.5 Hz, 52 beacons / 45 barriers) from the shipped
-    # CPU PointPillars' predictions (the 2,400-iteration detector of learning.json, NMS at 0.4):
-    # every visibility x consistency weight pair, each class's threshold the lowest of its highest
-    # F1 @ 1 m, the pair of the highest mean of those F1s:
-    #   python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
-    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_2400 \
-    #       --data-root work_dirs/tuning/seed7
-    #   python tools/benchmark_geo.py --data work_dirs/tuning/seed7 --split val \
-    #       --pred work_dirs/tuning/pp_2400/predictions --sweep-confidence --sweep-step 0.01 \
+    # all 20 scenes: 500 key frames at 2.5 Hz, 254 beacons / 217 barriers, none of them seen in
+    # training) from the shipped CPU PointPillars' predictions (the 2,254-iteration detector of
+    # learning.json, NMS at 0.4): every visibility x consistency weight pair, each class's
+    # threshold the lowest of its highest F1 @ 1 m, the pair of the highest mean of those F1s:
+    #   for split in val train; do python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
+    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_$split \
+    #       --data-root work_dirs/tuning/data_seed7 --pred-dir work_dirs/tuning/pp/predictions \
+    #       --cfg-options test_dataloader.dataset.ann_file=rzdg_infos_$split.pkl \
+    #       test_evaluator.0.ann_file=rzdg_infos_$split.pkl \
+    #       test_evaluator.1.ann_file=rzdg_infos_$split.pkl; done
+    #   python tools/benchmark_geo.py --data work_dirs/tuning/data_seed7 --split all \
+    #       --pred work_dirs/tuning/pp/predictions --sweep-confidence --sweep-step 0.01 \
     #       --visibility-weights 0 0.125 0.25 0.5 1 --consistency-weights 0 0.25 0.5 1 \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
-    # Mean best F1 (barrier / road_beacon): visibility 1, consistency 1 (the plain product) 0.730
-    # (0.562 / 0.898); visibility 0.25, consistency 0: 0.810 (0.722 / 0.898). Full weight on
-    # visibility dropped true barriers detected in under half of their frames in view (a tenth
-    # of them below 0.42); consistency never helped: false tracks are as consistent as true ones
-    # (1 for over three quarters of both), so it is computed and published but weighs nothing.
-    # road_beacon 0.40: F1 0.898 (P 0.957, R 0.846); barrier 0.39: F1 0.722 (P 0.963, R 0.578).
-    # The barriers' recall is the detector's: see README, Results.
+    # (the data: python tools/benchmark_learning.py --seed 7 --allow-tuning-seed --data-only
+    # --out work_dirs/tuning). Visibility 0.25, consistency 0 again had the highest mean best F1;
+    # full weight on visibility drops true barriers the detector finds in under half of the
+    # frames they are in view, and consistency never helped: false tracks are as consistent as
+    # true ones, so it is computed and published but weighs nothing. Thresholds:
+    # road_beacon 0.37: F1 0.864 (P 0.936, R 0.803); barrier 0.29: F1 0.679 (P 0.828, R 0.576).
+    # The tracker's score_thr 0.1 / 0.15 instead of 0.2 changed these F1s by less than 0.012.
+    # The previous detector (2,400 iterations, learning.json before 2026-12-22) on the same
+    # frames: mean best F1 0.754 (beacon 0.876 / barrier 0.633, at score_thr 0.1, visibility 0),
+    # against 0.772 here, so the new one ships. The barriers' recall is the detector's: see
+    # README, Results.
     weights=dict(score=1.0, visibility=0.25, consistency=0.0),
-    min_confidence=dict(road_beacon=0.40, barrier=0.39))
+    min_confidence=dict(road_beacon=0.37, barrier=0.29))

@@ -30,6 +30,9 @@ LIDAR_POINT_BINS = (0, 1, 5, 10, 20, 50, 100, np.inf)              # [lo, hi) po
 OCCLUSION_LEVELS = (0, 1, 2, 3)                                     # label field
 HISTOGRAM_EDGES = tuple(round(0.05 * i, 2) for i in range(21))      # score, 0.05 wide
 BEARING_BINS_DEG = (-180.0, *range(-90, 91, 10), 180.0)            # atan2(y, x), LiDAR frame
+# a false positive's BEV distance to the frame's nearest GT box of any class: those within the
+# last edge sit on (or beside) a real object, the others on background (the preset places each)
+NEAREST_GT_BINS_M = (0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0)
 # a range x occlusion recall cell with fewer GT boxes than this falls back on its range bin
 MIN_CELL_GT = 5
 
@@ -227,10 +230,43 @@ def _add_detection_columns(det: dict, f, match, groups, gt_objects, scene, pos):
                            if located else np.full((num_det, 2), np.nan))
     det['range_m'].append(np.hypot(f.det_boxes[:, 0], f.det_boxes[:, 1]))
     det['bearing_deg'].append(np.degrees(np.arctan2(f.det_boxes[:, 1], f.det_boxes[:, 0])))
+    nearest_m, nearest_k = _nearest_gt(f.det_boxes, f.gt_boxes)
+    det['nearest_gt_m'].append(nearest_m)
+    det['nearest_gt_class'].append(np.asarray(f.gt_classes, dtype=object)[nearest_k]
+                                   if len(f.gt_classes) else np.full(num_det, None, object))
+    _, along, across = centre_errors_m(f.det_boxes, f.gt_boxes[nearest_k]) if len(f.gt_boxes) \
+        else (None, np.zeros(num_det), np.ones(num_det))
+    det['nearest_gt_along'].append(np.abs(along) >= np.abs(across))
     det['object'].append(np.full(num_det, None, dtype=object) if not tp.any() else
                          np.where(tp, gt_objects[np.maximum(match.det_gt, 0)], None))
     det['scene'].append(np.full(num_det, scene, dtype=object))
     det['position'].append(np.full(num_det, pos))
+
+
+def _nearest_gt(det_boxes, gt_boxes):
+    """Per detection, the BEV centre distance to the nearest GT box (inf without GT) and its
+    index (0 without GT)."""
+    if not len(gt_boxes) or not len(det_boxes):
+        return np.full(len(det_boxes), np.inf), np.zeros(len(det_boxes), int)
+    dist = np.sqrt(((det_boxes[:, None, :2] - gt_boxes[None, :, :2]) ** 2).sum(-1))
+    k = dist.argmin(axis=1)
+    return dist[np.arange(len(k)), k], k
+
+
+def _fp_near_gt(nearest_m, nearest_class, along, fp_scores) -> dict:
+    """False positives by distance to the nearest GT box (:data:`NEAREST_GT_BINS_M`), also per
+    that box's class, the count beyond it, per class the share of the near ones offset more
+    along that box's length than across it, and the score histograms of those near and far."""
+    near = nearest_m < NEAREST_GT_BINS_M[-1]
+    return {'edges_m': list(NEAREST_GT_BINS_M),
+            'along_share': {c: float(np.mean(along[near & (nearest_class == c)]))
+                            if (near & (nearest_class == c)).any() else None for c in CLASSES},
+            'by_class': {c: np.histogram(nearest_m[near & (nearest_class == c)],
+                                         NEAREST_GT_BINS_M)[0].tolist() for c in CLASSES},
+            'counts': np.histogram(nearest_m[near], NEAREST_GT_BINS_M)[0].tolist(),
+            'far': int(np.sum(~near)),
+            'near_scores': np.histogram(fp_scores[near], HISTOGRAM_EDGES)[0].tolist(),
+            'far_scores': np.histogram(fp_scores[~near], HISTOGRAM_EDGES)[0].tolist()}
 
 
 # ---------------------------------------------------------------- the report
@@ -256,6 +292,9 @@ def _class_report(gt, det, frame_keys, cls, thresholds, persistence_radius_m) ->
     false_positives['by_bearing_deg'] = {
         'edges': list(BEARING_BINS_DEG),
         'counts': np.histogram(det['bearing_deg'][mine][is_fp], BEARING_BINS_DEG)[0].tolist()}
+    false_positives['by_nearest_gt'] = _fp_near_gt(
+        det['nearest_gt_m'][mine][is_fp], det['nearest_gt_class'][mine][is_fp],
+        det['nearest_gt_along'][mine][is_fp], fp_scores)
     range_m = det['range_m'][mine]
     histograms = {'tp': np.histogram(scores[~is_fp], HISTOGRAM_EDGES)[0].tolist(),
                   'fp': np.histogram(fp_scores, HISTOGRAM_EDGES)[0].tolist()}

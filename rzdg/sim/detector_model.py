@@ -21,11 +21,10 @@ Per class:
 - **scores** drawn from the TP score histogram of the box's range bin, correlated per object by
   the measured between-object share of the TP scores' variance (a Gaussian copula);
 - **false positives** as *phantom objects* fixed in the scene's world (real false positives sit
-  on real things): at the measured rate per frame, at ranges and bearings drawn from the
-  measured FP histograms, each reported again at the next key frame with the measured repeat
-  chance ``fp_repeats`` while it stays inside the measured range / bearing support (one that
-  leaves it is replaced, keeping the measured rate), scores from the FP score histogram of its
-  range bin.
+  on real things), at the measured rate per frame: the measured share beside a GT box (the
+  report's ``by_nearest_gt``: most of them that box shifted along its length), the others at
+  ranges and bearings drawn from the measured FP histograms; each reported again at the next key
+  frame with the measured repeat chance ``fp_repeats`` (:mod:`rzdg.sim.phantoms`).
 
 Random draws are seeded per (seed, scene, key frame, object) and per (seed, scene, key frame,
 class) for the phantoms, so a scene's detections do not depend on the other scenes.
@@ -44,13 +43,11 @@ from scipy.special import ndtr
 from rzdg.format import CLASSES, RZDGFormatError
 from rzdg.evaluation.detection_errors import cell_recall
 from rzdg.geo.exact import SceneFrame
-from rzdg.structures.frames import (apply_transform, cam_boxes_to_lidar, invert_rigid,
-                                    lidar_boxes_to_cam, wrap_angle_rad)
+from rzdg.sim.error_draws import box_errors, draw_from_histogram, error_stats, scores_of
+from rzdg.sim.phantoms import Phantoms
+from rzdg.structures.frames import cam_boxes_to_lidar, lidar_boxes_to_cam
 
 MATCHING_PREFIX = 'centre_'      # geo-localization needs centres: the centre matching's report
-MIN_BIN_SAMPLES = 5              # a range bin with fewer TPs / scores falls back on the class's
-HALF_NORMAL_MEDIAN = 0.6745      # median of |N(0, 1)|
-ASE_PER_SIZE_STD = 3 * np.sqrt(2 / np.pi)   # mean ASE ~ sum over 3 axes of E|e|, e ~ N(0, s)
 FALLBACK_FP_DIMS_LWH_M = {'road_beacon': (0.3, 0.3, 1.0), 'barrier': (1.6, 0.3, 1.0)}
 FALLBACK_GROUND_RECT_Y_M = 1.6   # camera height over the ground when a scene has no GT box
 _STREAM_OBJECT, _STREAM_BOX, _STREAM_PHANTOMS = 1, 2, 3
@@ -72,6 +69,15 @@ class ClassErrors:
     fp_range_counts: np.ndarray     # per range bin
     fp_bearing_edges_deg: np.ndarray
     fp_bearing_counts: np.ndarray
+    # FPs beside a real object: their share, distances to it (histogram) and score counts; the
+    # others' score counts (None: a report without them, every FP scored by its range bin)
+    fp_near_share: float = 0.0
+    fp_near_edges_m: np.ndarray | None = None
+    fp_near_counts: np.ndarray | None = None
+    fp_near_scores: np.ndarray | None = None
+    fp_far_scores: np.ndarray | None = None
+    fp_near_class_counts: dict | None = None   # {class of the nearest GT box: distance counts}
+    fp_near_along_share: dict | None = None    # {class: share offset along the box, not across}
 
 
 @dataclass(frozen=True)
@@ -143,6 +149,7 @@ class DetectorErrorModel:
             repeat = rep['persistence']['fp_repeats'][name][key]['repeated']
             bearing = rep['false_positives'][name]['by_bearing_deg']
             share = rep['persistence']['tp_scores'][name]['object_share']
+            near = _near_fields(rep['false_positives'][name].get('by_nearest_gt'), from_floor)
             classes[name] = ClassErrors(
                 recall=rep['recall'][name], hard_share=min(hard, 1.0),
                 miss_persistence=min(persistence, 1.0 - 1e-9),
@@ -152,11 +159,26 @@ class DetectorErrorModel:
                 fp_repeat=float(repeat or 0.0), fp_scores=fp_hist,
                 fp_range_counts=np.array([fp_hist[label].sum() for label, _, _ in bins]),
                 fp_bearing_edges_deg=np.asarray(bearing['edges'], dtype=np.float64),
-                fp_bearing_counts=np.asarray(bearing['counts'], dtype=np.float64))
+                fp_bearing_counts=np.asarray(bearing['counts'], dtype=np.float64), **near)
         return cls(source, key, edges[first:], bins, int(settings['min_cell_gt']), classes)
 
     def range_bin(self, range_m: float) -> str:
         return next(label for label, lo, hi in self.range_bins if lo <= range_m < hi)
+
+
+def _near_fields(table: dict | None, from_floor) -> dict:
+    """ClassErrors' ``fp_near_*`` / ``fp_far_scores`` from a report's ``by_nearest_gt``."""
+    if not table:
+        return {}
+    counts = np.asarray(table['counts'], dtype=np.float64)
+    total = counts.sum() + float(table['far'])
+    return dict(fp_near_share=float(counts.sum() / total) if total else 0.0,
+                fp_near_edges_m=np.asarray(table['edges_m'], dtype=np.float64),
+                fp_near_counts=counts, fp_near_scores=from_floor(table['near_scores']),
+                fp_far_scores=from_floor(table['far_scores']),
+                fp_near_class_counts={c: np.asarray(n, dtype=np.float64)
+                                      for c, n in table['by_class'].items()},
+                fp_near_along_share={c: float(v or 0.0) for c, v in table['along_share'].items()})
 
 
 @lru_cache(maxsize=8)
@@ -172,45 +194,6 @@ def _key(text: str) -> int:
 
 def _rng(seed: int, scene: str, *keys: int) -> np.random.Generator:
     return np.random.default_rng([seed, _key(scene), *keys])
-
-
-def draw_from_histogram(edges, counts, quantiles) -> np.ndarray:
-    """Values at ``quantiles`` (in [0, 1)) of a histogram, uniform within its bins."""
-    counts = np.asarray(counts, dtype=np.float64)
-    quantiles = np.asarray(quantiles, dtype=np.float64)
-    if counts.sum() <= 0:
-        return edges[0] + quantiles * (edges[-1] - edges[0])
-    cdf = np.concatenate([[0.0], np.cumsum(counts) / counts.sum()])
-    k = np.clip(np.searchsorted(cdf, quantiles, side='right') - 1, 0, len(counts) - 1)
-    within = (quantiles - cdf[k]) / np.maximum(cdf[k + 1] - cdf[k], 1e-12)
-    return edges[k] + np.clip(within, 0.0, 1.0) * (edges[k + 1] - edges[k])
-
-
-def _scores_of(table: dict, label: str) -> np.ndarray:
-    counts = table.get(label)
-    return counts if counts is not None and counts.sum() >= MIN_BIN_SAMPLES else table['']
-
-
-def _error_stats(errors: dict, label: str) -> dict:
-    stats = errors['by_range_m'].get(label)
-    return stats if stats is not None and stats['n'] >= MIN_BIN_SAMPLES else errors
-
-
-def box_errors(lidar_box, stats: dict, rng: np.random.Generator) -> np.ndarray:
-    """A LiDAR box ``x y z l w h yaw`` with the TP errors of ``stats`` (a ``tp_errors`` entry):
-    centre offsets along / across the box, yaw and relative size."""
-    box = np.array(lidar_box, dtype=np.float64)
-    if not stats['n']:
-        return box
-    lon_m = rng.normal(stats['longitudinal_m']['mean'], stats['longitudinal_m']['std'])
-    lat_m = rng.normal(stats['lateral_m']['mean'], stats['lateral_m']['std'])
-    cos, sin = np.cos(box[6]), np.sin(box[6])
-    box[0] += lon_m * cos - lat_m * sin
-    box[1] += lon_m * sin + lat_m * cos
-    box[6] = wrap_angle_rad(box[6] + rng.normal() * stats['aoe_rad']['median'] / HALF_NORMAL_MEDIAN)
-    box[3:6] *= np.clip(1.0 + rng.normal(size=3) * stats['ase']['mean'] / ASE_PER_SIZE_STD, 0.2,
-                        None)
-    return box
 
 
 # ---------------------------------------------------------------- true positives
@@ -261,98 +244,13 @@ def _true_positives(model, scene_name, frame_idx, frame, lidar, chains, seed):
                                            rng.random()):
                 continue
             label = model.range_bin(range_m[k])
-            boxes.append(box_errors(lidar[k], _error_stats(errors.tp_errors, label), rng))
+            boxes.append(box_errors(lidar[k], error_stats(errors.tp_errors, label), rng))
             rho = errors.score_object_share
             quantile = ndtr(np.sqrt(rho) * obj_score_z + np.sqrt(1 - rho) * rng.normal())
             scores.append(float(draw_from_histogram(
-                model.score_edges, _scores_of(errors.tp_scores, label), quantile)))
+                model.score_edges, scores_of(errors.tp_scores, label), quantile)))
             classes.append(name)
     return boxes, classes, scores
-
-
-# ---------------------------------------------------------------- phantoms
-def _support(edges, counts):
-    """[lo, hi] of the bins with counts (an infinite last edge: the previous bin's width)."""
-    nz = np.flatnonzero(np.asarray(counts) > 0)
-    lo, hi = edges[nz[0]], edges[nz[-1] + 1]
-    if np.isinf(hi):
-        hi = edges[nz[-1]] + (edges[nz[-1]] - edges[max(nz[-1] - 1, 0)] or 10.0)
-    return lo, hi
-
-
-class _Phantoms:
-    """One class's phantom false positives over a scene's key frames (module doc)."""
-
-    def __init__(self, model, errors: ClassErrors, geo: SceneFrame, dims_lwh_m, ground_z_m):
-        self.model, self.errors, self.geo = model, errors, geo
-        self.dims, self.ground_z = np.asarray(dims_lwh_m, dtype=np.float64), ground_z_m
-        range_edges = np.array([model.range_bins[0][1], *(hi for _, _, hi in model.range_bins)])
-        self.active = errors.fp_per_frame > 0 and errors.fp_range_counts.sum() > 0 \
-            and errors.fp_bearing_counts.sum() > 0
-        if self.active:
-            self.range_edges = range_edges
-            self.range_support = _support(range_edges, errors.fp_range_counts)
-            self.bearing_support = _support(errors.fp_bearing_edges_deg, errors.fp_bearing_counts)
-        self.enu_to_lidar = np.array([invert_rigid(m) for m in geo.lidar_to_enu])
-        self.alive = []     # (ENU centre (3,), ENU yaw)
-
-    def _local(self, frame_idx, centre_enu):
-        return apply_transform(self.enu_to_lidar[frame_idx], centre_enu[None])[0]
-
-    def _in_view(self, frame_idx, centre_enu) -> bool:
-        x, y = self._local(frame_idx, centre_enu)[:2]
-        bearing_deg = np.degrees(np.arctan2(y, x))
-        lo, hi = self.range_support
-        b_lo, b_hi = self.bearing_support
-        return lo <= np.hypot(x, y) < hi and b_lo <= bearing_deg <= b_hi
-
-    def _draw_in_bins(self, rng, edges, counts, support_hi, n):
-        counts = np.asarray(counts, dtype=np.float64)
-        k = rng.choice(len(counts), size=n, p=counts / counts.sum())
-        hi = np.minimum(edges[k + 1], support_hi)
-        return edges[k] + rng.random(n) * (hi - edges[k])
-
-    def _births(self, rng, frame_idx, n):
-        errors = self.errors
-        range_m = self._draw_in_bins(rng, self.range_edges, errors.fp_range_counts,
-                                     self.range_support[1], n)
-        bearing = np.radians(self._draw_in_bins(rng, errors.fp_bearing_edges_deg,
-                                                errors.fp_bearing_counts,
-                                                self.bearing_support[1], n))
-        local = np.column_stack([range_m * np.cos(bearing), range_m * np.sin(bearing),
-                                 np.full(n, self.ground_z)])
-        enu = apply_transform(self.geo.lidar_to_enu[frame_idx], local)
-        yaw = rng.uniform(-np.pi, np.pi, n)
-        return [(p, y) for p, y in zip(enu, yaw)]
-
-    def step(self, rng, frame_idx):
-        """The phantoms reported at this key frame: (LiDAR boxes, scores)."""
-        if not self.active:
-            return [], []
-        errors = self.errors
-        if frame_idx == 0:
-            survivors, n_new = [], rng.poisson(errors.fp_per_frame)
-        else:
-            survivors, left = [], 0
-            for phantom in self.alive:
-                if rng.random() < errors.fp_repeat:
-                    if self._in_view(frame_idx, phantom[0]):
-                        survivors.append(phantom)
-                    else:
-                        left += 1
-            n_new = rng.poisson(errors.fp_per_frame * (1.0 - errors.fp_repeat)) + left
-        self.alive = survivors + (self._births(rng, frame_idx, n_new) if n_new else [])
-        heading = self.geo.lidar_to_enu[frame_idx][:3, :3]
-        lidar_yaw_offset = np.arctan2(heading[1, 0], heading[0, 0])
-        boxes, scores = [], []
-        for centre_enu, yaw_enu in self.alive:
-            local = self._local(frame_idx, centre_enu)
-            label = self.model.range_bin(float(np.hypot(local[0], local[1])))
-            box = np.array([*local, *self.dims, wrap_angle_rad(yaw_enu - lidar_yaw_offset)])
-            boxes.append(box_errors(box, _error_stats(errors.tp_errors, label), rng))
-            scores.append(float(draw_from_histogram(
-                self.model.score_edges, _scores_of(errors.fp_scores, label), rng.random())))
-        return boxes, scores
 
 
 def _scene_box_shapes(frames, lidar_boxes):
@@ -383,14 +281,14 @@ def simulate_scene_detections(scene, model: DetectorErrorModel, seed: int = 0) -
     geo = SceneFrame([f.pose for f in frames], [f.calib for f in frames])
     dims, ground_z = _scene_box_shapes(frames, lidar)
     chains = {name: _MissChain(model.classes[name].miss_persistence) for name in CLASSES}
-    phantoms = {name: _Phantoms(model, model.classes[name], geo, dims[name], ground_z)
+    phantoms = {name: Phantoms(model, model.classes[name], geo, dims[name], ground_z)
                 for name in CLASSES}
     for i, frame in enumerate(frames):
         boxes, classes, scores = _true_positives(model, scene.scene, i, frame, lidar[i], chains,
                                                  seed)
         for c, name in enumerate(CLASSES):
             rng = _rng(seed, scene.scene, _STREAM_PHANTOMS, c, _key(frame.frame_id))
-            fp_boxes, fp_scores = phantoms[name].step(rng, i)
+            fp_boxes, fp_scores = phantoms[name].step(rng, i, lidar[i], frame.classes)
             boxes += fp_boxes
             scores += fp_scores
             classes += [name] * len(fp_boxes)

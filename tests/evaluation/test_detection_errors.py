@@ -148,6 +148,23 @@ def test_false_positive_categories_summary_and_histograms(centre):
     assert sum(hist['road_beacon']['tp']) == 0
 
 
+def test_false_positives_by_the_nearest_gt_box(centre):
+    """Where FPs lie against the frame's GT boxes of any class: the board's duplicate 0.1 m
+    along it, the wrong-class beacon 0.2 m along the fence panel (yaw 90 deg: along is y), the
+    two background beacons 15 m and more from any box."""
+    barrier = centre['false_positives']['barrier']['by_nearest_gt']
+    beacon = centre['false_positives']['road_beacon']['by_nearest_gt']
+    assert barrier['edges_m'][-1] == 3.0 and barrier['counts'] == [1, 0, 0, 0, 0, 0]
+    assert barrier['far'] == 0 and barrier['by_class']['barrier'] == [1, 0, 0, 0, 0, 0]
+    assert barrier['along_share'] == {'road_beacon': None, 'barrier': 1.0}
+    assert np.flatnonzero(barrier['near_scores']).tolist() == [8]                # .42
+    assert beacon['counts'] == [1, 0, 0, 0, 0, 0] and beacon['far'] == 2
+    assert beacon['by_class'] == {'road_beacon': [0] * 6, 'barrier': [1, 0, 0, 0, 0, 0]}
+    assert beacon['along_share']['barrier'] == 1.0
+    assert np.flatnonzero(beacon['near_scores']).tolist() == [7]                 # .37
+    assert np.flatnonzero(beacon['far_scores']).tolist() == [3, 5]               # .17 .27
+
+
 def test_persistence_of_misses_and_false_positives(centre):
     runs = centre['persistence']['miss_runs']['barrier']
     # board: hit, miss, miss; fence: hit (0.62), hit, hit

@@ -21,8 +21,10 @@ BREAK = overfit_break()
 # on one thread: 400 iterations matched 65 % / 89 % of the beacons / barriers on the 128-beam
 # fixture; 700 on the 64-beam one 98 % / 96 % (mod AP3D 98.7 / 84.4) in 142 s of training, 600
 # only 82 % / 85 %; a higher peak rate with a warm-up (6e-3, 1e-2) did worse than more
-# iterations.
-PP_ITERS, PP_LR = 700, 3e-3
+# iterations. CPU numerics differ between machines: on another 2-core machine (2026-12-22) the
+# same 700 iterations matched 89.5 % / 93.5 % (below the bar, also at the commit before any of
+# that day's changes) and 900 matched 98.2 % / 95.7 % in ~190 s, so 900.
+PP_ITERS, PP_LR = 900, 3e-3
 # the bar (#17 item 5): >= 90 % of the fixture's GT boxes of each class matched at
 # 3D IoU >= 0.5 by a detection above the detector's output floor (score 0.1)
 MIN_MATCHED = {'road_beacon': 0.9, 'barrier': 0.9}

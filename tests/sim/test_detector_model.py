@@ -67,6 +67,8 @@ def _edit(report, recall=1.0, never=0.0, fp_per_frame=0.0, fp_repeat=0.0) -> dic
         for label in hist['fp_by_range_m']:
             hist['fp_by_range_m'][label] = hist['fp'] if label in (
                 '0-10', '10-20', '20-30', '30-40', '40-50') else [0] * 20
+        near = rep['false_positives'][cls]['by_nearest_gt']      # every FP far from GT
+        near.update(far_scores=hist['fp'], near_scores=[0] * 20)
         bearing = rep['false_positives'][cls]['by_bearing_deg']
         bearing['counts'] = [int(-40 <= lo < 40) for lo in bearing['edges'][:-1]]
         cells = rep['recall'][cls]
@@ -183,6 +185,41 @@ def test_repeating_phantoms_become_persistent_false_objects(dataset, tmp_path):
     again = [np.linalg.norm(a[:, None] - b[None], axis=2).min(axis=1) < 0.01
              for a, b in zip(fp_enu, fp_enu[1:]) if len(a) and len(b)]
     assert np.mean(np.concatenate(again)) > 0.5
+
+
+def test_false_positives_beside_objects_are_their_boxes_shifted_along_them(dataset):
+    """Every barrier FP measured 0.5-1 m along a GT barrier: each phantom is a GT barrier's box
+    (size, yaw) moved 0.5-1 m along its length, not a box at a random range and bearing."""
+    from rzdg.evaluation.detection_stats import centre_errors_m
+    from rzdg.structures.frames import cam_boxes_to_lidar
+    root, _ = dataset
+    report = _edit(_base_report(), fp_per_frame=3.0)
+    rep = report['matchings']['centre_0.5m']
+    rep['summary']['road_beacon']['0.1']['fp'] = 0
+    near = rep['false_positives']['barrier']['by_nearest_gt']
+    near.update(counts=[0, 5, 0, 0, 0, 0], far=0, along_share={'barrier': 1.0},
+                by_class={'barrier': [0, 5, 0, 0, 0, 0], 'road_beacon': [0] * 6},
+                near_scores=rep['score_histograms']['barrier']['fp'], far_scores=[0] * 20)
+    model = DetectorErrorModel.from_report(report)
+    data = RZDGRoot(root)
+    checked = 0
+    for scene, frames in scene_key_frames(data, 'val').items():
+        truth = load_scene(data, scene, frames)
+        sd = load_scene(data, scene, frames)
+        simulate_scene_detections(sd, model, seed=1)
+        for f, g in zip(sd.frames, truth.frames):
+            gt = cam_boxes_to_lidar(g.boxes_cam[g.classes == 'barrier'], g.calib)
+            if not len(gt):         # nothing to be beside: a far phantom, if any
+                continue
+            fps = cam_boxes_to_lidar(f.boxes_cam[(f.classes == 'barrier') & (f.scores > 0.875)],
+                                     f.calib)
+            for box in fps:
+                k = np.argmin(np.hypot(*(gt[:, :2] - box[:2]).T))
+                _, along, across = centre_errors_m(box[None], gt[k][None])
+                assert 0.49 <= abs(along[0]) <= 1.01 and abs(across[0]) < 0.01     # cm: box round-trips
+                assert np.allclose(box[3:6], gt[k, 3:6], atol=0.01)
+                checked += 1
+    assert checked >= 20
 
 
 def test_seeded_reproducible_and_named_errors(dataset, tmp_path):
