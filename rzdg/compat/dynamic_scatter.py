@@ -12,6 +12,26 @@ import torch
 _REDUCTIONS = {'max': 'amax', 'mean': 'mean', 'sum': 'sum'}
 
 
+def unique_rows(coors: torch.Tensor):
+    """``torch.unique(coors, dim=0, return_inverse=True)`` for non-negative integer rows, via
+    one int64 key per row (row-major, so the keys sort as the rows do): ``unique(dim=0)``
+    compares rows one by one on CPU (the reduced overfit MVXNet's voxel encoder forward:
+    0.275 -> 0.217 s on one thread)."""
+    if coors.shape[0] == 0:
+        return torch.unique(coors, dim=0, return_inverse=True)
+    rows = coors.to(torch.int64)
+    extent = rows.amax(dim=0) + 1
+    if float(torch.prod(extent.to(torch.float64))) >= 2.0 ** 62:
+        return torch.unique(coors, dim=0, return_inverse=True)
+    key = torch.zeros(rows.shape[0], dtype=torch.int64)
+    for column, size in zip(rows.unbind(1), extent.tolist()):
+        key = key * size + column
+    unique_keys, inverse = torch.unique(key, return_inverse=True)
+    first = torch.full((unique_keys.shape[0],), rows.shape[0], dtype=torch.int64)
+    first = first.scatter_reduce(0, inverse, torch.arange(rows.shape[0]), 'amin')
+    return coors[first], inverse
+
+
 def dynamic_scatter_cpu(feats: torch.Tensor, coors: torch.Tensor, reduce_type: str = 'max'):
     """Reduce point features (N, C) into voxels given integer voxel coordinates (N, D).
 
@@ -21,7 +41,7 @@ def dynamic_scatter_cpu(feats: torch.Tensor, coors: torch.Tensor, reduce_type: s
         raise ValueError(f'reduce_type must be one of {sorted(_REDUCTIONS)}, got {reduce_type!r}')
     keep = (coors >= 0).all(dim=1)
     feats, coors = feats[keep], coors[keep]
-    voxel_coors, point_to_voxel = torch.unique(coors, dim=0, return_inverse=True)
+    voxel_coors, point_to_voxel = unique_rows(coors)
     index = point_to_voxel.unsqueeze(1).expand(-1, feats.shape[1])
     voxel_feats = feats.new_zeros((voxel_coors.shape[0], feats.shape[1]))
     voxel_feats = voxel_feats.scatter_reduce(0, index, feats, _REDUCTIONS[reduce_type],

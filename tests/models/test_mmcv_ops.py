@@ -89,6 +89,19 @@ def test_dynamic_scatter_cpu_matches_brute_force(reduce):
     assert dropped.any() and feats.grad[dropped].abs().sum() == 0
 
 
+@pytest.mark.parametrize('high', [(2, 41, 576, 896), (3, 3, 3), (1,)])
+def test_unique_rows_equals_torch_unique_dim0(high):
+    """The linear-key unique gives torch.unique(dim=0)'s rows, order and inverse (voxel grids
+    of MVXNet's size, tiny ones with many repeats, one column, no rows)."""
+    from rzdg.compat.dynamic_scatter import unique_rows
+    gen = torch.Generator().manual_seed(2)
+    coors = torch.stack([torch.randint(0, h, (2000,), generator=gen) for h in high], 1)
+    for rows in (coors.to(torch.int32), coors[:0]):
+        want, want_inv = torch.unique(rows, dim=0, return_inverse=True)
+        got, got_inv = unique_rows(rows)
+        assert torch.equal(got, want) and torch.equal(got_inv, want_inv) and got.dtype == rows.dtype
+
+
 def test_mmcv_dynamic_scatter_dispatches_to_cpu_path():
     from mmcv.ops import DynamicScatter
     feats = torch.randn(50, 4)
