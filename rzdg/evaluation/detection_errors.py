@@ -15,8 +15,9 @@ import numpy as np
 
 from rzdg.format import CLASSES
 from rzdg.evaluation.detection_matching import FP_CATEGORIES, Matcher, match_frame
-from rzdg.evaluation.detection_persistence import (PERSISTENCE_RADIUS_M, fp_repeats,
-                                                   miss_persistence, tp_score_object_share)
+from rzdg.evaluation.detection_persistence import (PERSISTENCE_RADIUS_M, fp_places,
+                                                   fp_repeats, miss_persistence,
+                                                   tp_score_object_share)
 from rzdg.evaluation.detection_stats import (BARRIER_KIND_LENGTH_BINS_M, YAW_PERIOD_RAD,
                                              aligned_iou3d, centre_errors_m,
                                              group_names, gt_groups, mean_or_none,
@@ -234,6 +235,8 @@ def _add_detection_columns(det: dict, f, match, groups, gt_objects, scene, pos):
     det['nearest_gt_m'].append(nearest_m)
     det['nearest_gt_class'].append(np.asarray(f.gt_classes, dtype=object)[nearest_k]
                                    if len(f.gt_classes) else np.full(num_det, None, object))
+    det['nearest_gt_object'].append(gt_objects[nearest_k] if len(f.gt_classes)
+                                    else np.full(num_det, None, object))
     _, along, across = centre_errors_m(f.det_boxes, f.gt_boxes[nearest_k]) if len(f.gt_boxes) \
         else (None, np.zeros(num_det), np.ones(num_det))
     det['nearest_gt_along'].append(np.abs(along) >= np.abs(across))
@@ -267,6 +270,24 @@ def _fp_near_gt(nearest_m, nearest_class, along, fp_scores) -> dict:
             'far': int(np.sum(~near)),
             'near_scores': np.histogram(fp_scores[near], HISTOGRAM_EDGES)[0].tolist(),
             'far_scores': np.histogram(fp_scores[~near], HISTOGRAM_EDGES)[0].tolist()}
+
+
+def _places(gt, det, frame_keys, cls, threshold) -> dict:
+    """``fp_places`` of one class and threshold: the far FPs clustered in the world; the near
+    ones per class of the GT box beside them, one place per GT object, with the places born per
+    GT box of that class (a frame with more objects has more to be mistaken beside)."""
+    near = det['nearest_gt_m'] < NEAREST_GT_BINS_M[-1]
+    out = {'far': fp_places(det, frame_keys, cls, threshold, ~near, RANGE_BINS_M,
+                            BEARING_BINS_DEG),
+           'near': {}}
+    for anchor in CLASSES:
+        beside = fp_places(det, frame_keys, cls, threshold, near & (det['nearest_gt_class']
+                                                                   == anchor),
+                           RANGE_BINS_M, BEARING_BINS_DEG, by=det['nearest_gt_object'])
+        boxes = int(np.sum(gt['class'] == anchor))
+        beside['births_per_gt_box'] = beside['places'] / boxes if boxes else None
+        out['near'][anchor] = beside
+    return out
 
 
 # ---------------------------------------------------------------- the report
@@ -305,8 +326,9 @@ def _class_report(gt, det, frame_keys, cls, thresholds, persistence_radius_m) ->
     repeats = {_key(t): fp_repeats(det, frame_keys, cls, t, persistence_radius_m)
                for t in thresholds}
     tp_scores = tp_score_object_share(det['object'][mine][~is_fp], scores[~is_fp])
+    places = {_key(t): _places(gt, det, frame_keys, cls, t) for t in thresholds}
     return dict(summary=summary, false_positives=false_positives, histograms=histograms,
-                repeats=repeats, tp_scores=tp_scores)
+                repeats=repeats, tp_scores=tp_scores, places=places)
 
 
 def _group_report(gt, det, g, thresholds) -> dict:
@@ -348,6 +370,7 @@ def analyze_matching(frames, matcher: Matcher, thresholds=SCORE_THRESHOLDS,
                              **{c: r['histograms'] for c, r in classes.items()}},
         'persistence': {'miss_runs': {name: r['miss_runs'] for name, r in groups.items()},
                         'fp_repeats': {c: r['repeats'] for c, r in classes.items()},
+                        'fp_places': {c: r['places'] for c, r in classes.items()},
                         'tp_scores': {c: r['tp_scores'] for c, r in classes.items()}}}
 
 

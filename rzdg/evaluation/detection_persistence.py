@@ -7,6 +7,7 @@ from __future__ import annotations
 from collections import Counter, defaultdict
 
 import numpy as np
+from scipy.cluster.hierarchy import fcluster, linkage
 
 from rzdg.evaluation.detection_stats import finite_mean_or_none, mean_or_none
 
@@ -105,3 +106,55 @@ def fp_repeats(det, frame_keys: set, cls, threshold, radius_m=PERSISTENCE_RADIUS
                                   axis=2)
             repeated += int((dist <= radius_m).any(axis=1).sum())
     return {'n': n, 'repeated': repeated / n if n else None}
+
+
+PLACE_LINK_M = 1.0
+
+
+def _place_labels(det, idx, by, link_m) -> np.ndarray:
+    """Place label per detection of ``idx`` (one scene): its key in ``by`` (None: a place of
+    its own), else single-linkage clusters at ``link_m`` of the world positions."""
+    if by is not None:
+        keys = [('', i) if by[i] is None else (by[i], -1) for i in idx]
+        return np.unique(np.array([f'{a}|{b}' for a, b in keys]), return_inverse=True)[1]
+    if len(idx) == 1:
+        return np.zeros(1, int)
+    return fcluster(linkage(det['world_xy'][idx], method='single'), t=link_m,
+                    criterion='distance')
+
+
+def fp_places(det, frame_keys: set, cls, threshold, mask, range_edges, bearing_edges,
+              link_m=PLACE_LINK_M, by=None) -> dict:
+    """The false positives of ``cls`` (score >= threshold) within ``mask`` as *places*: per
+    scene, the detections sharing a key of ``by`` (e.g. the GT object they lie beside), else
+    single-linkage clusters at ``link_m`` in the world (ENU) frame. A real detector mistakes a
+    few things again and again; how many places are born per key frame, how many key frames one
+    spans (first to last report), the chance it is reported at a key frame inside its span after
+    its first, and the range / bearing of its first report are what a detector-error model needs
+    to make as many false objects of them as the detector does."""
+    fp = ((det['class'] == cls) & (det['category'] != '') & (det['score'] >= threshold)
+          & np.asarray(mask, bool) & np.isfinite(det['world_xy'][:, 0]))
+    spans, reported, first_range, first_bearing = [], [], [], []
+    for scene in sorted({s for s in det['scene'][fp] if s is not None}):
+        idx = np.flatnonzero(fp & (det['scene'] == scene))
+        labels = _place_labels(det, idx, by, link_m)
+        for label in np.unique(labels):
+            members = idx[labels == label]
+            positions = det['position'][members]
+            first = members[np.argmin(positions)]
+            spans.append(int(positions.max() - positions.min()) + 1)
+            reported.append(len(np.unique(positions)))
+            first_range.append(det['range_m'][first])
+            first_bearing.append(det['bearing_deg'][first])
+    spans, reported = np.array(spans, int), np.array(reported, int)
+    long = spans > 1
+    frames = len(frame_keys)
+    return {'link_m': None if by is not None else link_m, 'n': int(fp.sum()),
+            'places': len(spans), 'key_frames': frames,
+            'births_per_frame': len(spans) / frames if frames else None,
+            'span_frames': {str(k): int(n) for k, n in zip(*np.unique(spans, return_counts=True))},
+            'mean_span_frames': mean_or_none(spans),
+            'reported_in_span': float((reported[long] - 1).sum() / (spans[long] - 1).sum())
+            if long.any() else None,
+            'birth_range_counts': np.histogram(first_range, range_edges)[0].tolist(),
+            'birth_bearing_counts': np.histogram(first_bearing, bearing_edges)[0].tolist()}

@@ -24,7 +24,9 @@ Per class:
   on real things), at the measured rate per frame: the measured share beside a GT box (the
   report's ``by_nearest_gt``: most of them that box shifted along its length), the others at
   ranges and bearings drawn from the measured FP histograms; each reported again at the next key
-  frame with the measured repeat chance ``fp_repeats`` (:mod:`rzdg.sim.phantoms`).
+  frame with the measured repeat chance ``fp_repeats`` (:mod:`rzdg.sim.phantoms`); or, from a
+  report that measured them as places (``fp_places``), places born near and far at the measured
+  rates, each reported over a measured span of key frames (:mod:`rzdg.sim.fp_places`).
 
 Random draws are seeded per (seed, scene, key frame, object) and per (seed, scene, key frame,
 class) for the phantoms, so a scene's detections do not depend on the other scenes.
@@ -44,6 +46,7 @@ from rzdg.format import CLASSES, RZDGFormatError
 from rzdg.evaluation.detection_errors import cell_recall
 from rzdg.geo.exact import SceneFrame
 from rzdg.sim.error_draws import box_errors, draw_from_histogram, error_stats, scores_of
+from rzdg.sim.fp_places import PlacedFalsePositives
 from rzdg.sim.phantoms import Phantoms
 from rzdg.structures.frames import cam_boxes_to_lidar, lidar_boxes_to_cam
 
@@ -78,6 +81,9 @@ class ClassErrors:
     fp_far_scores: np.ndarray | None = None
     fp_near_class_counts: dict | None = None   # {class of the nearest GT box: distance counts}
     fp_near_along_share: dict | None = None    # {class: share offset along the box, not across}
+    # the FPs as places, far and near per class beside (persistence.fp_places of the report;
+    # None: a report without them, every FP a phantom of the repeat chain)
+    fp_places: dict | None = None
 
 
 @dataclass(frozen=True)
@@ -150,6 +156,7 @@ class DetectorErrorModel:
             bearing = rep['false_positives'][name]['by_bearing_deg']
             share = rep['persistence']['tp_scores'][name]['object_share']
             near = _near_fields(rep['false_positives'][name].get('by_nearest_gt'), from_floor)
+            places = (rep['persistence'].get('fp_places') or {}).get(name, {}).get(key)
             classes[name] = ClassErrors(
                 recall=rep['recall'][name], hard_share=min(hard, 1.0),
                 miss_persistence=min(persistence, 1.0 - 1e-9),
@@ -159,7 +166,8 @@ class DetectorErrorModel:
                 fp_repeat=float(repeat or 0.0), fp_scores=fp_hist,
                 fp_range_counts=np.array([fp_hist[label].sum() for label, _, _ in bins]),
                 fp_bearing_edges_deg=np.asarray(bearing['edges'], dtype=np.float64),
-                fp_bearing_counts=np.asarray(bearing['counts'], dtype=np.float64), **near)
+                fp_bearing_counts=np.asarray(bearing['counts'], dtype=np.float64),
+                fp_places=places if near and places else None, **near)
         return cls(source, key, edges[first:], bins, int(settings['min_cell_gt']), classes)
 
     def range_bin(self, range_m: float) -> str:
@@ -281,8 +289,8 @@ def simulate_scene_detections(scene, model: DetectorErrorModel, seed: int = 0) -
     geo = SceneFrame([f.pose for f in frames], [f.calib for f in frames])
     dims, ground_z = _scene_box_shapes(frames, lidar)
     chains = {name: _MissChain(model.classes[name].miss_persistence) for name in CLASSES}
-    phantoms = {name: Phantoms(model, model.classes[name], geo, dims[name], ground_z)
-                for name in CLASSES}
+    phantoms = {name: (PlacedFalsePositives if model.classes[name].fp_places else Phantoms)(
+        model, model.classes[name], geo, dims[name], ground_z) for name in CLASSES}
     for i, frame in enumerate(frames):
         boxes, classes, scores = _true_positives(model, scene.scene, i, frame, lidar[i], chains,
                                                  seed)

@@ -8,7 +8,8 @@ histogram in a uniform direction, with the near FPs' scores; the others at the m
 and bearings, with the far FPs' scores (a report without the split: the FP scores of the range
 bin). Each is reported again at the next key frame with the measured repeat chance while it
 stays inside the measured range / bearing support (one that leaves it is replaced, keeping the
-measured rate).
+measured rate). A report that measured the FPs as places (``fp_places``) makes them places
+instead (:mod:`rzdg.sim.fp_places`).
 """
 from __future__ import annotations
 
@@ -34,6 +35,26 @@ def draw_in_bins(rng, edges, counts, support_hi, n):
     k = rng.choice(len(counts), size=n, p=counts / counts.sum())
     hi = np.minimum(np.asarray(edges)[k + 1], support_hi)
     return np.asarray(edges)[k] + rng.random(n) * (hi - np.asarray(edges)[k])
+
+
+def boxes_beside(rng, errors, gt_boxes, cls, n):
+    """``n`` LiDAR boxes beside GT boxes of class ``cls`` (``gt_boxes``, LiDAR frame): one of
+    them each, moved by a distance from that class's measured histogram, along the box's length
+    with the measured share (else across it), with its size and yaw."""
+    counts = (errors.fp_near_class_counts or {}).get(cls)
+    if counts is None or np.sum(counts) <= 0:
+        counts = errors.fp_near_counts
+    edges = errors.fp_near_edges_m
+    if np.sum(counts) <= 0:             # none measured: anywhere within the last edge
+        counts = np.ones(len(edges) - 1)
+    dist = draw_in_bins(rng, edges, counts, edges[-1], n)
+    dist *= rng.choice([-1.0, 1.0], size=n)
+    along = rng.random(n) < (errors.fp_near_along_share or {}).get(cls, 0.0)
+    boxes = np.array(gt_boxes, dtype=np.float64)[rng.choice(len(gt_boxes), size=n)]
+    cos, sin = np.cos(boxes[:, 6]), np.sin(boxes[:, 6])
+    boxes[:, 0] += np.where(along, dist * cos, -dist * sin)
+    boxes[:, 1] += np.where(along, dist * sin, dist * cos)
+    return boxes
 
 
 class Phantoms:
@@ -83,23 +104,11 @@ class Phantoms:
         present = self._anchor_classes(gt_classes)
         weights = np.array([np.sum(by_class.get(c, 1.0)) for c in present], dtype=np.float64)
         picked = rng.choice(len(present), size=n, p=weights / weights.sum())
-        edges = errors.fp_near_edges_m
         boxes = np.zeros((n, 7))
         for k, cls in enumerate(present):
             at = np.flatnonzero(picked == k)
-            if not len(at):
-                continue
-            counts = by_class.get(cls)
-            if counts is None or np.sum(counts) <= 0:
-                counts = errors.fp_near_counts
-            dist = draw_in_bins(rng, edges, counts, edges[-1], len(at))
-            dist *= rng.choice([-1.0, 1.0], size=len(at))
-            along = rng.random(len(at)) < (errors.fp_near_along_share or {}).get(cls, 0.0)
-            gt = gt_lidar[rng.choice(np.flatnonzero(gt_classes == cls), size=len(at))]
-            cos, sin = np.cos(gt[:, 6]), np.sin(gt[:, 6])
-            boxes[at] = gt
-            boxes[at, 0] += np.where(along, dist * cos, -dist * sin)
-            boxes[at, 1] += np.where(along, dist * sin, dist * cos)
+            if len(at):
+                boxes[at] = boxes_beside(rng, errors, gt_lidar[gt_classes == cls], cls, len(at))
         return boxes
 
     def _anchor_classes(self, gt_classes) -> list:

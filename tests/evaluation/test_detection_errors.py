@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from rzdg.evaluation.detection_errors import FrameBoxes, cell_recall, detection_error_report
-from rzdg.evaluation.detection_persistence import tp_score_object_share
+from rzdg.evaluation.detection_persistence import fp_places, tp_score_object_share
 from rzdg.evaluation.detection_stats import barrier_kind, radial_errors_m, yaw_errors_rad
 from rzdg.evaluation.detection_matching import Matcher, iou3d, match_frame
 
@@ -186,6 +186,55 @@ def test_persistence_of_misses_and_false_positives(centre):
     assert repeats['0.2'] == {'n': 2, 'repeated': 0.0}
     assert repeats['0.5'] == {'n': 0, 'repeated': None}
     assert centre['persistence']['fp_repeats']['barrier']['0.1'] == {'n': 1, 'repeated': 0.0}
+
+
+def test_false_positives_as_places_in_the_world(centre):
+    """The background beacon of frames 0 and 1 (world (30, 10), (30.2, 10)) is one far place
+    spanning 2 key frames, reported at both, first at 31.6 m and 18.4 deg; the wrong-class
+    beacon beside the fence panel is a near place of that panel (1 of the 6 barrier boxes), the
+    board's duplicate one of the board."""
+    places = centre['persistence']['fp_places']
+    assert places['road_beacon']['0.1']['far'] == {
+        'link_m': 1.0, 'n': 2, 'places': 1, 'key_frames': 3, 'births_per_frame': 1 / 3,
+        'span_frames': {'2': 1}, 'mean_span_frames': 2.0, 'reported_in_span': 1.0,
+        'birth_range_counts': [0, 0, 0, 1, 0, 0, 0],
+        'birth_bearing_counts': [0] * 11 + [1] + [0] * 8}
+    far_02 = places['road_beacon']['0.2']['far']
+    assert far_02['places'] == 1 and far_02['reported_in_span'] is None
+    beside = places['road_beacon']['0.1']['near']
+    assert beside['barrier']['places'] == 1 and beside['barrier']['link_m'] is None
+    assert beside['barrier']['births_per_gt_box'] == pytest.approx(1 / 6)
+    assert beside['barrier']['span_frames'] == {'1': 1}
+    assert beside['road_beacon']['places'] == 0 and beside['road_beacon']['births_per_gt_box'] \
+        is None                                          # no beacon boxes to be beside
+    assert places['barrier']['0.1']['far']['places'] == 0
+    assert places['barrier']['0.1']['near']['barrier']['places'] == 1
+
+
+def test_fp_places_clusters_per_scene_and_counts_gaps():
+    """Two scenes: in 'a' one place reported at key frames 0 and 2 (span 3, 1 of the 2 frames
+    after its first) plus one 5 m away at frame 1; in 'b' one at frame 4 only, same world
+    coordinates as 'a''s first but another scene; a low-scored and a near FP are left out."""
+    xy = [[0, 0], [0.4, 0.3], [5, 0], [0, 0], [9, 9], [20, 0]]
+    det = {'class': np.array(['barrier'] * 6, object),
+           'category': np.array(['background'] * 6, object),
+           'score': np.array([0.5, 0.5, 0.5, 0.5, 0.05, 0.5]),
+           'world_xy': np.array(xy, float), 'scene': np.array(['a', 'a', 'a', 'b', 'a', 'a'],
+                                                              object),
+           'position': np.array([0, 2, 1, 4, 1, 3]), 'range_m': np.array([5, 6, 15, 25, 9, 9.]),
+           'bearing_deg': np.zeros(6)}
+    far = np.array([True, True, True, True, True, False])
+    keys = {('a', k) for k in range(4)} | {('b', k) for k in range(5)}
+    out = fp_places(det, keys, 'barrier', 0.1, far, (0, 10, 20, 30), (-180, 0, 180))
+    assert (out['n'], out['places'], out['key_frames']) == (4, 3, 9)
+    assert out['span_frames'] == {'1': 2, '3': 1} and out['reported_in_span'] == 0.5
+    assert out['birth_range_counts'] == [1, 1, 1] and out['birth_bearing_counts'] == [0, 3]
+    assert fp_places(det, keys, 'road_beacon', 0.1, far, (0, 10), (-180, 180))['places'] == 0
+    # keyed by the object beside them instead: 'a:1' holds the first two and the 5 m one
+    by = np.array(['a:1', 'a:1', 'a:1', 'b:1', None, None], object)
+    keyed = fp_places(det, keys, 'barrier', 0.1, far, (0, 10, 20, 30), (-180, 0, 180), by=by)
+    assert keyed['places'] == 2 and keyed['span_frames'] == {'1': 1, '3': 1}
+    assert keyed['reported_in_span'] == 1.0 and keyed['link_m'] is None
 
 
 def test_what_a_detector_error_model_reads(centre):

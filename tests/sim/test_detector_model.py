@@ -55,12 +55,19 @@ def _base_report() -> dict:
     return detection_error_report([frame])
 
 
-def _edit(report, recall=1.0, never=0.0, fp_per_frame=0.0, fp_repeat=0.0) -> dict:
+def _edit(report, recall=1.0, never=0.0, fp_per_frame=0.0, fp_repeat=0.0, places=None) -> dict:
     """Every class's recall (every cell, no misses expected beyond it), never-detected share,
     false positives per frame and their repeat chance, at every threshold; the false positives
-    score 0.9 and lie 0-50 m away within 40 degrees of the x axis."""
+    score 0.9 and lie 0-50 m away within 40 degrees of the x axis; ``places`` the far FPs'
+    places (``fp_places`` of the report; None: none measured, every FP a repeat-chain one)."""
     report = copy.deepcopy(report)
     rep = report['matchings']['centre_0.5m']
+    if places is None:
+        del rep['persistence']['fp_places']
+    else:
+        for cls, by_t in rep['persistence']['fp_places'].items():
+            for t in by_t:
+                by_t[t] = copy.deepcopy(places)
     for cls in ('road_beacon', 'barrier'):
         hist = rep['score_histograms'][cls]
         hist['fp'] = [0] * 18 + [5, 0]
@@ -185,6 +192,79 @@ def test_repeating_phantoms_become_persistent_false_objects(dataset, tmp_path):
     again = [np.linalg.norm(a[:, None] - b[None], axis=2).min(axis=1) < 0.01
              for a, b in zip(fp_enu, fp_enu[1:]) if len(a) and len(b)]
     assert np.mean(np.concatenate(again)) > 0.5
+
+
+def _phantom_places(sd, min_score=0.875):
+    """Per place of a simulated scene's phantoms (score > ``min_score``; FP jitter 0, so one
+    place is one ENU point, to the 10 um the frames' transforms round-trip): the key frames
+    it was reported at."""
+    from rzdg.geo.exact import SceneFrame
+    geo = SceneFrame([f.pose for f in sd.frames], [f.calib for f in sd.frames])
+    seen = {}
+    for i, f in enumerate(sd.frames):
+        sel = f.scores > min_score
+        for p, cls in zip(geo.rect_to_enu_points(i, f.boxes_cam[sel, :3])[:, :2],
+                          f.classes[sel]):
+            seen.setdefault((cls, *np.round(p, 5)), []).append(i)
+    return list(seen.values())
+
+
+def _places(far_rate=0.0, near_rate=0.0, span=3):
+    """``fp_places`` with far places born ``far_rate`` per key frame at 20-30 m within 40 deg,
+    near ones ``near_rate`` per GT barrier box, each spanning ``span`` key frames and reported at
+    every one of them."""
+    def kind(**rate):
+        return dict(places=10, span_frames={str(span): 1}, reported_in_span=1.0,
+                    birth_range_counts=[0, 0, 1, 0, 0, 0, 0],
+                    birth_bearing_counts=[0] * 6 + [1] * 8 + [0] * 6, **rate)
+    return {'far': kind(births_per_frame=far_rate),
+            'near': {'barrier': kind(births_per_gt_box=near_rate),
+                     'road_beacon': kind(births_per_gt_box=0.0)}}
+
+
+def _simulated_places(data, model, seeds=range(3)):
+    """Per phantom place of the val scenes' simulations, its key frames; and the key frames
+    and GT barrier boxes simulated."""
+    runs, frames, barriers = [], 0, 0
+    for seed in seeds:
+        for scene, key_frames in scene_key_frames(data, 'val').items():
+            sd = load_scene(data, scene, key_frames)
+            frames += len(sd.frames)
+            barriers += sum(int(np.sum(f.classes == 'barrier')) for f in sd.frames)
+            simulate_scene_detections(sd, model, seed=seed)
+            runs += _phantom_places(sd)
+    return runs, frames, barriers
+
+
+def test_false_positives_are_places_reported_over_their_span(dataset):
+    """Far places born 0.5 per key frame at 20-30 m, each spanning 3 key frames and reported at
+    every one while in view: each place is reported on consecutive key frames, at most 3 and
+    mostly 3, and there are about 0.5 x key frames of them per class; a chain of the same FP
+    rate (1.5 per frame, repeat 0) makes three times as many places, each reported once. Near
+    places, 0.2 per GT barrier box, spanning 2: about 0.2 x the barrier boxes of them."""
+    root, _ = dataset
+    data = RZDGRoot(root)
+    report = _edit(_base_report(), fp_per_frame=1.5, places=_places(far_rate=0.5))
+    placed = DetectorErrorModel.from_report(report)
+    chained = DetectorErrorModel.from_report(_edit(_base_report(), fp_per_frame=1.5))
+    assert placed.classes['barrier'].fp_places['far']['span_frames'] == {'3': 1}
+    assert chained.classes['barrier'].fp_places is None
+    runs, frames, _ = _simulated_places(data, placed)
+    assert all(np.all(np.diff(r) == 1) and len(r) <= 3 for r in runs)
+    assert np.mean([len(r) == 3 for r in runs]) > 0.5
+    assert 0.7 < len(runs) / (2 * 0.5 * frames) < 1.3          # two classes
+    chain_runs, _, _ = _simulated_places(data, chained)
+    assert all(len(r) == 1 for r in chain_runs) and len(chain_runs) > 2 * len(runs)
+    near = _edit(_base_report(), fp_per_frame=1.5, places=_places(near_rate=0.2, span=2))
+    for cls in ('road_beacon', 'barrier'):        # 0.5-1 m beside, scored 0.9
+        rep = near['matchings']['centre_0.5m']
+        rep['false_positives'][cls]['by_nearest_gt'].update(
+            counts=[0, 5, 0, 0, 0, 0], by_class={'barrier': [0, 5, 0, 0, 0, 0],
+                                                 'road_beacon': [0] * 6},
+            near_scores=rep['score_histograms'][cls]['fp'])
+    runs, _, barriers = _simulated_places(data, DetectorErrorModel.from_report(near))
+    assert barriers > 50 and all(np.all(np.diff(r) == 1) and len(r) <= 2 for r in runs)
+    assert 0.7 < len(runs) / (2 * 0.2 * barriers) < 1.3
 
 
 def test_false_positives_beside_objects_are_their_boxes_shifted_along_them(dataset):
