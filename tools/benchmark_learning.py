@@ -2,6 +2,8 @@
 
     python tools/benchmark_learning.py --models pointpillars smoke --seed 2026 --out DIR
         [--budget-min M] [--data DIR] [--scenes N] [--frames N] [--results JSON] [--data-only]
+    python tools/benchmark_learning.py --geo-only --models pointpillars --seed 2026 --out DIR
+        --results JSON [--weights CKPT]
 
 Generates RZDG-Sim from ``--seed`` (unless ``--data`` names a ready root), runs create_data,
 trains each ``configs/<model>_rzdg_sim_cpu.py`` within its wall-time budget (TrainBudgetHook),
@@ -9,6 +11,9 @@ evaluates the released float16 weights on the val split with tools/test.py and w
 ``DIR/<model>/`` (weights, test/metrics.json, learning_curve.png, predictions.png) and ``DIR/summary.json``; ``--results``
 merges the summary, with machine, commit, seed and wall times, into a committed JSON
 (``make learn``: benchmarks/results/learning.json). Prints the paper's Tables II-IV next to ours.
+The geo rows come from the model's geo test config when it has one (PointPillars: its weights
+on the paper's 69.12 m grid); ``--geo-only`` re-measures only them, from the released weights
+(``checkpoints/``), and replaces them in ``--results`` (under ``geo_run``: commit, machine).
 """
 from __future__ import annotations
 
@@ -52,9 +57,16 @@ def parse_args(argv=None):
                    help="generate (or reuse) OUT/data_seed<SEED> with the benchmark's settings "
                    'and stop: the tuning data, e.g. --seed 7 --allow-tuning-seed --out '
                    'work_dirs/tuning')
+    p.add_argument('--geo-only', action='store_true',
+                   help="re-measure only the geo rows of --models from released weights and "
+                   'replace them in --results (no training)')
+    p.add_argument('--weights', type=Path,
+                   help='released weights of --geo-only (default: the shipped checkpoint)')
     p.add_argument('--allow-tuning-seed', action='store_true',
                    help='allow a tuning seed (the results are then not for reporting)')
     args = p.parse_args(argv)
+    if args.geo_only and (args.results is None or len(args.models) != 1):
+        p.error('--geo-only re-measures one model of --results: give --results and one --models')
     if args.seed in TUNING_SEEDS and not args.allow_tuning_seed:
         p.error(f'seed {args.seed} was used to tune the recipes; pick another '
                 '(or --allow-tuning-seed for a tuning run)')
@@ -118,7 +130,8 @@ def train_and_test(model: str, data: Path, args) -> dict:
     result = lb.summarise(model, metrics, curve, train_min,
                           iterations=lb.checkpoint_iterations(trained))
     result['budget'] = lb.budget_events(work / 'train')
-    result = add_outcome(model, result, curve, data, config, ckpt, work, title)
+    result = add_outcome(model, result, curve, data, config, ckpt, work, title,
+                         geo_preds(model, ckpt, work, data, log))
     result.update(weights=str(ckpt), weights_mb=round(ckpt.stat().st_size / 1e6, 2),
                   budget_min=budget, config=spec['config'],
                   train_commit=json.loads(done.read_text()).get('commit', 'unrecorded'))
@@ -143,12 +156,23 @@ def train_once(model: str, config, work: Path, data: Path, budget: float, log) -
     return train_min
 
 
+def geo_preds(model: str, ckpt, work: Path, data: Path, log) -> Path:
+    """The val predictions the geo rows come from: the model's geo test config's (run here),
+    else the AP test's."""
+    geo_config = lb.MODELS[model].get('geo_config')
+    if geo_config is None:
+        return work / 'test' / 'predictions'
+    _run([sys.executable, 'tools/test.py', REPO / geo_config, ckpt, '--work-dir',
+          work / 'test_geo', '--data-root', data], log)
+    return work / 'test_geo' / 'predictions'
+
+
 def add_outcome(model: str, result: dict, curve, data: Path, config, ckpt, work: Path,
-                title: str) -> dict:
+                title: str, preds: Path) -> dict:
     """A diverged run loses its AP / geo rows (NaN weights detect nothing; the last validation
-    before the divergence is kept for the record); else the geo rows and the prediction
-    picture are added."""
-    spec, preds = lb.MODELS[model], work / 'test' / 'predictions'
+    before the divergence is kept for the record); else the geo rows (from ``preds``) and the
+    prediction picture are added."""
+    spec = lb.MODELS[model]
     diverged = lb.divergence(curve)
     if diverged is not None:
         print(f"[{model}] the training loss became non-finite at iteration "
@@ -160,6 +184,7 @@ def add_outcome(model: str, result: dict, curve, data: Path, config, ckpt, work:
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)
     else:
         result['geo'] = lb.geo_rows(data, preds)
+        result['geo_config'] = spec.get('geo_config', spec['config'])
         if spec['kind'] == 'camera':
             pictures.plot_image_boxes(data, preds, work / 'predictions.png', title)
         else:
@@ -177,6 +202,9 @@ def main(argv=None):
     data = prepare_data(args)
     if args.data_only:
         print(f'[data] {data} ready')
+        return
+    if args.geo_only:
+        geo_only(args, data)
         return
     summary_path = args.out / 'summary.json'
     summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {}
@@ -196,6 +224,32 @@ def main(argv=None):
             machine=machine_description(), commit=git_commit(REPO), command=' '.join(['python', 'tools/benchmark_learning.py',
                                                           *sys.argv[1:]])))
         print(f'[results] {args.results}')
+
+
+def geo_only(args, data: Path):
+    """Re-measure one model's geo rows from its released weights (``--geo-only``)."""
+    model = args.models[0]
+    spec = lb.MODELS[model]
+    weights = args.weights or (REPO / spec['shipped'] if 'shipped' in spec else None)
+    if weights is None or not Path(weights).is_file():
+        raise SystemExit(f'--geo-only {model}: no released weights ({weights}); give --weights')
+    work = args.out / model
+    work.mkdir(parents=True, exist_ok=True)
+    preds = geo_preds(model, weights, work, data, work / 'benchmark_geo_only.log')
+    if 'geo_config' not in spec:         # geo_preds reads the AP test's predictions
+        _run([sys.executable, 'tools/test.py', REPO / spec['config'], weights, '--work-dir',
+              work / 'test', '--data-root', data], work / 'benchmark_geo_only.log')
+    geo = lb.geo_rows(data, preds)
+    test_dir = preds.parent
+    ms = json.loads((test_dir / 'metrics.json').read_text()).get('inference_ms_per_frame')
+    lb.merge_geo(args.results, model, geo, dict(
+        seed=args.seed, data=str(data), config=spec.get('geo_config', spec['config']),
+        weights=str(Path(weights).relative_to(REPO) if Path(weights).is_absolute()
+                    and REPO in Path(weights).parents else weights),
+        ms_per_frame=ms, machine=machine_description(), commit=git_commit(REPO),
+        command=' '.join(['python', 'tools/benchmark_learning.py', *sys.argv[1:]])))
+    print(f'[{model}] geo F1 ' + ', '.join(f"{k} {v['f1']:.3f}" for k, v in geo.items()))
+    print(f'[results] {args.results}: {model} geo rows replaced')
 
 
 if __name__ == '__main__':

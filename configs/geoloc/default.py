@@ -8,9 +8,10 @@
 # (rzdg/tracking/preprocess.py): the detector's own NMS keeps overlaps up to 0.4, so that
 # barriers set end to end survive, and its duplicates would be born as tracks. Chosen on tuning
 # seed 7 with the confidence thresholds below (best F1 per class over min_confidence, all 20
-# scenes, by nms_iou None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.851 / 0.864 / 0.864 / 0.864 /
-# 0.864, barrier 0.514 / 0.633 / 0.679 / 0.648 / 0.572 (each sweep as in the confidence comment,
-# with `--config` a copy of this file with that nms_iou).
+# scenes, by nms_iou None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.863 / 0.876 / 0.876 / 0.873 /
+# 0.875, barrier 0.535 / 0.690 / 0.708 / 0.660 / 0.589 (each sweep as in the confidence comment,
+# with `--config` a copy of this file with that nms_iou; on the 46.08 m grid's predictions
+# before: barrier 0.514 / 0.633 / 0.679 / 0.648 / 0.572).
 tracker = dict(
     type='RZDGTracker',
     score_thr=0.2,
@@ -40,25 +41,26 @@ headings = dict(course_bias=True, course_baseline_m=5.0, smooth_q=0.003)
 # weight. Objects below their class's min_confidence are neither published nor evaluated: the
 # tracker keeps weak detections (recall), the evidence confirms objects (precision).
 confidence = dict(
-    # the detector's evaluated range, LiDAR frame: the CPU PointPillars' point_cloud_range
-    # (configs/pointpillars_rzdg_sim_cpu.py), within the camera's 90-degree HFOV, where its
-    # training labels are (RZDG-Sim labels only objects in the camera's view)
-    fov=dict(x_min_m=0.0, x_max_m=46.08, y_max_abs_m=15.36, hfov_deg=90.0),
+    # the detector's range, LiDAR frame: the point_cloud_range the CPU PointPillars runs on for
+    # geo-localization (configs/pointpillars_rzdg_sim_cpu_geo.py), within the camera's 90-degree
+    # HFOV, where its training labels are (RZDG-Sim labels only objects in the camera's view)
+    fov=dict(x_min_m=0.0, x_max_m=69.12, y_max_abs_m=15.36, hfov_deg=90.0),
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
     # Weights and thresholds chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim,
     # all 20 scenes: 500 key frames at 2.5 Hz, 254 beacons / 217 barriers, none of them seen in
-    # training) from the shipped CPU PointPillars' predictions (the 2,254-iteration detector of
-    # learning.json, NMS at 0.4): every visibility x consistency weight pair, each class's
-    # threshold the lowest of its highest F1 @ 1 m, the pair of the highest mean of those F1s:
-    #   for split in val train; do python tools/test.py configs/pointpillars_rzdg_sim_cpu.py \
-    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_$split \
-    #       --data-root work_dirs/tuning/data_seed7 --pred-dir work_dirs/tuning/pp/predictions \
+    # training) from the shipped CPU PointPillars' predictions on the 69.12 m grid (the
+    # 2,254-iteration detector of learning.json, NMS at 0.4): every visibility x consistency
+    # weight pair, each class's threshold the lowest of its highest F1 @ 1 m, the pair of the
+    # highest mean of those F1s:
+    #   for split in val train; do python tools/test.py configs/pointpillars_rzdg_sim_cpu_geo.py \
+    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_geo_$split \
+    #       --data-root work_dirs/tuning/data_seed7 --pred-dir work_dirs/tuning/pp_geo/predictions \
     #       --cfg-options test_dataloader.dataset.ann_file=rzdg_infos_$split.pkl \
     #       test_evaluator.0.ann_file=rzdg_infos_$split.pkl \
     #       test_evaluator.1.ann_file=rzdg_infos_$split.pkl; done
     #   python tools/benchmark_geo.py --data work_dirs/tuning/data_seed7 --split all \
-    #       --pred work_dirs/tuning/pp/predictions --sweep-confidence --sweep-step 0.01 \
+    #       --pred work_dirs/tuning/pp_geo/predictions --sweep-confidence --sweep-step 0.01 \
     #       --visibility-weights 0 0.125 0.25 0.5 1 --consistency-weights 0 0.25 0.5 1 \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
@@ -67,11 +69,11 @@ confidence = dict(
     # full weight on visibility drops true barriers the detector finds in under half of the
     # frames they are in view, and consistency never helped: false tracks are as consistent as
     # true ones, so it is computed and published but weighs nothing. Thresholds:
-    # road_beacon 0.37: F1 0.864 (P 0.936, R 0.803); barrier 0.29: F1 0.679 (P 0.828, R 0.576).
-    # The tracker's score_thr 0.1 / 0.15 instead of 0.2 changed these F1s by less than 0.012.
-    # The previous detector (2,400 iterations, learning.json before 2026-12-22) on the same
-    # frames: mean best F1 0.754 (beacon 0.876 / barrier 0.633, at score_thr 0.1, visibility 0),
-    # against 0.772 here, so the new one ships. The barriers' recall is the detector's: see
-    # README, Results.
+    # road_beacon 0.34: F1 0.876 (P 0.907, R 0.846); barrier 0.31: F1 0.708 (P 0.846, R 0.608).
+    # On the training grid (46.08 m, fov x_max_m 46.08) the same sweep gave 0.864 / 0.679 at
+    # 0.37 / 0.29; a barrier min_hits of 1 instead of 2 changed its F1 by 0.001 (46.08 m).
+    # The previous detector (2,400 iterations, learning.json before 2026-12-22), 46.08 m: mean
+    # best F1 0.754 (beacon 0.876 / barrier 0.633), against 0.772 for the shipped one there.
+    # The barriers' recall is the detector's: see README, Results.
     weights=dict(score=1.0, visibility=0.25, consistency=0.0),
-    min_confidence=dict(road_beacon=0.37, barrier=0.29))
+    min_confidence=dict(road_beacon=0.34, barrier=0.31))

@@ -11,7 +11,8 @@ from rzdg.geo.run import run_geoloc
 from rzdg.sim import generate_dataset
 from rzdg.utils.shipped import CHECKOUT as REPO
 
-DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu.py')
+# the shipped weights on the 69.12 m grid the geo rows use (configs/pointpillars_rzdg_sim_cpu_geo.py)
+DEMO_CONFIG = str(REPO / 'configs' / 'pointpillars_rzdg_sim_cpu_geo.py')
 DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
 # not the shipped detector's training seed (2026, its record's ``seed``), not a tuning seed
 # (rzdg.benchmark.learning.TUNING_SEEDS): drives no shipped model or setting has seen

@@ -28,6 +28,11 @@ MODELS = {
 }
 for _name, _spec in MODELS.items():
     _spec['config'] = f'configs/{_name}_rzdg_sim_cpu.py'
+# the test config whose predictions the geo rows come from (else the recipe's): PointPillars runs
+# its trained weights on the paper's 69.12 m grid for geo-localization; the released weights a
+# --geo-only run re-measures
+MODELS['pointpillars'].update(geo_config='configs/pointpillars_rzdg_sim_cpu_geo.py',
+                              shipped='checkpoints/pointpillars_rzdg_sim_cpu.pth')
 
 TRAIN_DONE = 'train_done.json'
 
@@ -177,6 +182,18 @@ def geo_rows(data: Path, pred_dir: Path | None) -> dict:
             cls: {k: round(float(v[k]), 4) for k in ('precision', 'recall', 'f1')}
             for cls, v in res['per_class'].items()}
     return rows
+
+
+def merge_geo(path: Path, model: str, geo: dict, meta: dict):
+    """Replace one model's geo rows in the committed results JSON, keeping its training and
+    AP entries; ``meta`` (seed, commit, machine, command, config, weights) goes to
+    ``geo_run``."""
+    path = Path(path)
+    results = json.loads(path.read_text())
+    if model not in results.get('models', {}):
+        raise KeyError(f'{path}: no {model} entry to re-measure the geo rows of')
+    results['models'][model].update(geo=geo, geo_run=meta)
+    atomic_json(path, results)
 
 
 def merge_results(path: Path, summary: dict, meta: dict):

@@ -265,3 +265,38 @@ def test_published_weights_load_into_sparse_convolutions_unpermuted(tmp_path):
     for (name, want), got in zip(trained.state_dict().items(), loaded.state_dict().values()):
         if want.is_floating_point():
             assert torch.allclose(got, want.half().float()), name
+
+
+def test_the_geo_test_config_is_the_recipe_on_a_longer_consistent_grid():
+    """PointPillars' geo rows come from its trained weights on the paper's 69.12 m grid: same
+    network and pillars, and the grid, anchors, voxel layer and point filter agree on the range
+    (a middle-encoder shape off by one row would misplace every pillar)."""
+    spec = lb.MODELS['pointpillars']
+    train, geo = Config.fromfile(spec['config']), Config.fromfile(spec['geo_config'])
+    assert spec['shipped'].startswith('checkpoints/') and spec['shipped'].endswith('.pth')
+    for key in ('backbone', 'neck', 'voxel_encoder'):
+        a, b = dict(train.model[key]), dict(geo.model[key])
+        a.pop('point_cloud_range', None), b.pop('point_cloud_range', None)
+        assert a == b
+    pcr = geo.model.data_preprocessor.voxel_layer.point_cloud_range
+    voxel = geo.model.data_preprocessor.voxel_layer.voxel_size
+    assert pcr[3] == pytest.approx(69.12) and voxel == train.model.voxel_encoder.voxel_size
+    assert geo.model.middle_encoder.output_shape == [round((pcr[4] - pcr[1]) / voxel[1]),
+                                                     round((pcr[3] - pcr[0]) / voxel[0])]
+    assert geo.model.voxel_encoder.point_cloud_range == pcr
+    for r in geo.model.bbox_head.anchor_generator.ranges:
+        assert (r[0], r[1], r[3], r[4]) == (pcr[0], pcr[1], pcr[3], pcr[4])
+    filters = [s for s in geo.test_dataloader.dataset.pipeline if s['type'] == 'PointsRangeFilter']
+    assert filters and all(s['point_cloud_range'] == pcr for s in filters)
+
+
+def test_merge_geo_replaces_only_the_geo_rows(tmp_path):
+    path = tmp_path / 'learning.json'
+    path.write_text(json.dumps({'models': {'pointpillars': {
+        'AP3D_moderate': {'barrier': 51.8}, 'geo': {'default': {'f1': 0.5}}, 'run': {'seed': 1}}}}))
+    lb.merge_geo(path, 'pointpillars', {'default': {'f1': 0.8}}, {'commit': 'abc'})
+    entry = json.loads(path.read_text())['models']['pointpillars']
+    assert entry == {'AP3D_moderate': {'barrier': 51.8}, 'geo': {'default': {'f1': 0.8}},
+                     'run': {'seed': 1}, 'geo_run': {'commit': 'abc'}}
+    with pytest.raises(KeyError, match='no smoke entry'):
+        lb.merge_geo(path, 'smoke', {}, {})
