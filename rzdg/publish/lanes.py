@@ -11,7 +11,12 @@ import numpy as np
 
 from rzdg.geo.trajectory import along_cross_m
 from rzdg.structures.frames import ENUFrame
-from rzdg.structures.lanes import lane_statuses, vehicle_impact
+from rzdg.structures.lanes import lateral_spans, spans_lane_statuses, vehicle_impact
+
+# Devices more than this apart across the road are separate groups (rzdg.structures.lanes): a
+# false device across the road then covers no lane instead of stretching the zone's span over
+# all of them. Chosen on tuning seed 7 (README "Closed lanes"); inf is the plain min..max span.
+LATERAL_GAP_M = 2.5
 
 
 def across_road_m(latlon, road) -> np.ndarray:
@@ -23,10 +28,11 @@ def across_road_m(latlon, road) -> np.ndarray:
     return along_cross_m(centre, points)[1]
 
 
-def zone_lane_statuses(latlon, road) -> list[str]:
-    """The direction's lane statuses (left-most first) under a zone of devices at ``latlon``."""
-    d = across_road_m(latlon, road)
-    return lane_statuses(road.lanes_right, road.lane_width_m, (float(d.min()), float(d.max())))
+def zone_lane_statuses(latlon, road, gap_m: float = LATERAL_GAP_M) -> list[str]:
+    """The direction's lane statuses (left-most first) under a zone of devices at ``latlon``,
+    its devices grouped across the road at ``gap_m``."""
+    return spans_lane_statuses(road.lanes_right, road.lane_width_m,
+                               lateral_spans(across_road_m(latlon, road), gap_m))
 
 
 def wzdx_lanes(statuses) -> list[dict]:

@@ -54,6 +54,23 @@ def test_a_single_lane_covered_shifts_away_from_the_work():
     assert zone_lane_statuses(_at([-3.3, -2.5, -1.0, -0.6]), road) == ['shift-left']
 
 
+def test_a_false_device_across_the_road_stretches_no_span():
+    """A shoulder zone right of a single lane plus one false device left of the centre line:
+    the plain min..max span (gap inf) covers the lane and reads a shift; grouped across the
+    road, the false device is a group of its own that covers no lane. A taper whose devices
+    step 1.5 m across stays one group and closes the lane."""
+    from rzdg.structures.lanes import lateral_spans
+    road = _road(lanes=1, width=3.5)
+    zone = _at([-5.9, -5.8, -4.7, -4.5, -4.1, -3.5, -3.3, 4.6])
+    assert zone_lane_statuses(zone, road, gap_m=np.inf) == ['shift-right']
+    assert zone_lane_statuses(zone, road) == ['open']
+    assert lateral_spans([-3.3, 4.6, -5.9, -4.1], 2.5) == [(-5.9, -3.3), (4.6, 4.6)]
+    taper = _at([-4.5, -3.0, -1.5, -0.2])
+    assert zone_lane_statuses(taper, road) == ['shift-left']
+    assert zone_lane_statuses(_at([-4.5, -3.0, -1.5, -0.2, 6.0]), _road(lanes=2)) == [
+        'closed', 'open']
+
+
 def test_the_simulators_zone_truth_follows_the_rule_on_true_positions():
     """Every zone of 24 full-preset layouts: the lanes inferred from its devices' true
     positions are the recorded truth (lane closures, shifts, shoulders, enclosures)."""
