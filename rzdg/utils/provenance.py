@@ -21,12 +21,19 @@ def machine_description() -> str:
             f'{platform.python_implementation()} {platform.python_version()}')
 
 
+# what benchmarks write and their docs: a change there changes no measured number, so a run
+# after another run's results (or README edits) is still one of the clean commit
+NOT_CODE = ('benchmarks/results', 'README.md', 'docs')
+
+
 def git_commit(repo: Path) -> str:
-    """HEAD of ``repo``, with ``-dirty`` when tracked files differ from it."""
+    """HEAD of ``repo``, with ``-dirty`` when tracked files other than :data:`NOT_CODE`
+    differ from it."""
     try:
         out = subprocess.run(['git', 'rev-parse', 'HEAD'], cwd=repo, capture_output=True,
                              text=True, check=True).stdout.strip()
-        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no'],
+        dirty = subprocess.run(['git', 'status', '--porcelain', '--untracked-files=no', '--',
+                                '.', *(f':(exclude){p}' for p in NOT_CODE)],
                                cwd=repo, capture_output=True, text=True).stdout.strip()
         return out + ('-dirty' if dirty else '')
     except (OSError, subprocess.CalledProcessError):
