@@ -5,7 +5,12 @@
 # objects only beyond that: on tuning seed 7 (20 scenes) 72 of its 471 objects were never
 # nearer than 46 m. There, from the shipped checkpoint, the best geo F1 per class (the sweep of
 # configs/geoloc/default.py) rose from 0.864 / 0.679 (beacon / barrier, 46.08 m) to
-# 0.876 / 0.708 at 69.12 m and stayed at 0.878 / 0.708 at 92.16 m, so the paper's range.
+# 0.876 / 0.708 at 69.12 m and stayed at 0.878 / 0.708 at 92.16 m, so the paper's range. On
+# the second tuning seed, 11 (20 scenes; python tools/benchmark_learning.py --seed 11
+# --allow-tuning-seed --data-only --out work_dirs/tuning), it changed nothing that matters:
+# best F1 0.870 / 0.798 at 46.08 m, 0.867 / 0.794 at 69.12 m (mean over both seeds 0.803 ->
+# 0.811); held out, seed 2026's val F1 rose 0.828 -> 0.841 and the demo's (seed 2027) fell
+# 0.764 -> 0.727 (README, Results and Demo).
 # KITTI AP is evaluated with the training grid (pointpillars_rzdg_sim_cpu.py), as trained.
 _base_ = ['./pointpillars_rzdg_sim_cpu.py']
 
