@@ -156,14 +156,14 @@ def train_once(model: str, config, work: Path, data: Path, budget: float, log) -
     return train_min
 
 
-def geo_preds(model: str, ckpt, work: Path, data: Path, log) -> Path:
-    """The val predictions the geo rows come from: the model's geo test config's (run here),
-    else the AP test's."""
-    geo_config = lb.MODELS[model].get('geo_config')
-    if geo_config is None:
+def geo_preds(model: str, ckpt, work: Path, data: Path, log, tested: bool = True) -> Path:
+    """The val predictions the geo rows come from: the model's geo test config's, else its
+    recipe's (the AP test's when ``tested``), run here into ``work/test_geo``."""
+    spec = lb.MODELS[model]
+    if 'geo_config' not in spec and tested:
         return work / 'test' / 'predictions'
-    _run([sys.executable, 'tools/test.py', REPO / geo_config, ckpt, '--work-dir',
-          work / 'test_geo', '--data-root', data], log)
+    _run([sys.executable, 'tools/test.py', REPO / spec.get('geo_config', spec['config']), ckpt,
+          '--work-dir', work / 'test_geo', '--data-root', data], log)
     return work / 'test_geo' / 'predictions'
 
 
@@ -235,13 +235,9 @@ def geo_only(args, data: Path):
         raise SystemExit(f'--geo-only {model}: no released weights ({weights}); give --weights')
     work = args.out / model
     work.mkdir(parents=True, exist_ok=True)
-    preds = geo_preds(model, weights, work, data, work / 'benchmark_geo_only.log')
-    if 'geo_config' not in spec:         # geo_preds reads the AP test's predictions
-        _run([sys.executable, 'tools/test.py', REPO / spec['config'], weights, '--work-dir',
-              work / 'test', '--data-root', data], work / 'benchmark_geo_only.log')
+    preds = geo_preds(model, weights, work, data, work / 'benchmark_geo_only.log', tested=False)
     geo = lb.geo_rows(data, preds)
-    test_dir = preds.parent
-    ms = json.loads((test_dir / 'metrics.json').read_text()).get('inference_ms_per_frame')
+    ms = json.loads((preds.parent / 'metrics.json').read_text()).get('inference_ms_per_frame')
     lb.merge_geo(args.results, model, geo, dict(
         seed=args.seed, data=str(data), config=spec.get('geo_config', spec['config']),
         weights=str(Path(weights).relative_to(REPO) if Path(weights).is_absolute()

@@ -115,8 +115,8 @@ def _place_labels(det, idx, by, link_m) -> np.ndarray:
     """Place label per detection of ``idx`` (one scene): its key in ``by`` (None: a place of
     its own), else single-linkage clusters at ``link_m`` of the world positions."""
     if by is not None:
-        keys = [('', i) if by[i] is None else (by[i], -1) for i in idx]
-        return np.unique(np.array([f'{a}|{b}' for a, b in keys]), return_inverse=True)[1]
+        return np.unique([f'#{i}' if by[i] is None else str(by[i]) for i in idx],
+                         return_inverse=True)[1]
     if len(idx) == 1:
         return np.zeros(1, int)
     return fcluster(linkage(det['world_xy'][idx], method='single'), t=link_m,

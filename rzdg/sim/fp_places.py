@@ -16,9 +16,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from rzdg.sim.error_draws import box_errors, draw_from_histogram, error_stats
-from rzdg.sim.phantoms import _support, boxes_beside, draw_in_bins
-from rzdg.structures.frames import apply_transform, invert_rigid, wrap_angle_rad
+from rzdg.sim.phantoms import Phantoms, _support, boxes_beside, draw_in_bins
+from rzdg.structures.frames import apply_transform
 
 
 class _Kind:
@@ -37,34 +36,16 @@ class _Kind:
         return rng.choice(self.span_values, size=n, p=self.span_p)
 
 
-class PlacedFalsePositives:
-    """One class's place FPs over a scene's key frames (module doc)."""
+class PlacedFalsePositives(Phantoms):
+    """One class's place FPs over a scene's key frames (module doc); the frames, supports,
+    scores and box errors are :class:`~rzdg.sim.phantoms.Phantoms`'."""
 
     def __init__(self, model, errors, geo, dims_lwh_m, ground_z_m):
-        self.model, self.errors, self.geo = model, errors, geo
-        self.dims, self.ground_z = np.asarray(dims_lwh_m, dtype=np.float64), ground_z_m
-        self.range_edges = np.array([model.range_bins[0][1],
-                                     *(hi for _, _, hi in model.range_bins)])
-        self.active = errors.fp_range_counts.sum() > 0 and errors.fp_bearing_counts.sum() > 0
-        if self.active:
-            self.range_support = _support(self.range_edges, errors.fp_range_counts)
-            self.bearing_support = _support(errors.fp_bearing_edges_deg,
-                                            errors.fp_bearing_counts)
+        super().__init__(model, errors, geo, dims_lwh_m, ground_z_m)
         self.far = _Kind(errors.fp_places['far'], 'births_per_frame')
         self.near = {cls: _Kind(t, 'births_per_gt_box')
                      for cls, t in errors.fp_places['near'].items()}
-        self.enu_to_lidar = np.array([invert_rigid(m) for m in geo.lidar_to_enu])
         self.alive = []     # [ENU centre, ENU yaw, near, l w h, last key frame, kind]
-
-    def _lidar_yaw(self, frame_idx) -> float:
-        heading = self.geo.lidar_to_enu[frame_idx][:3, :3]
-        return float(np.arctan2(heading[1, 0], heading[0, 0]))
-
-    def _in_view(self, frame_idx, centre_enu) -> bool:
-        x, y = apply_transform(self.enu_to_lidar[frame_idx], centre_enu[None])[0, :2]
-        bearing_deg = np.degrees(np.arctan2(y, x))
-        return self.range_support[0] <= np.hypot(x, y) < self.range_support[1] and \
-            self.bearing_support[0] <= bearing_deg <= self.bearing_support[1]
 
     def _far_births(self, rng, frame_idx) -> list:
         kind = self.far
@@ -93,14 +74,10 @@ class PlacedFalsePositives:
                 continue
             boxes = boxes_beside(rng, self.errors, boxes_of_class, cls, n)
             enu = apply_transform(self.geo.lidar_to_enu[frame_idx], boxes[:, :3])
-            yaw = boxes[:, 6] + self._lidar_yaw(frame_idx)
+            yaw = boxes[:, 6] + self._yaw_offset(frame_idx)
             born += [[p, y, True, b[3:6].copy(), frame_idx + int(s) - 1, kind]
                      for p, y, b, s in zip(enu, yaw, boxes, kind.spans(rng, n))]
         return born
-
-    def _score(self, rng, near: bool) -> float:
-        counts = self.errors.fp_near_scores if near else self.errors.fp_far_scores
-        return float(draw_from_histogram(self.model.score_edges, counts, rng.random()))
 
     def step(self, rng, frame_idx, gt_lidar=np.zeros((0, 7)), gt_classes=()):
         """The place FPs reported at this key frame (``gt_lidar``: its GT boxes, LiDAR frame,
@@ -115,12 +92,4 @@ class PlacedFalsePositives:
         born = self._far_births(rng, frame_idx) + self._near_births(rng, frame_idx, gt_lidar,
                                                                      gt_classes)
         self.alive = living + born
-        lidar_yaw = self._lidar_yaw(frame_idx)
-        boxes, scores = [], []
-        for centre_enu, yaw_enu, near, dims, _, _ in again + born:
-            local = apply_transform(self.enu_to_lidar[frame_idx], centre_enu[None])[0]
-            label = self.model.range_bin(float(np.hypot(local[0], local[1])))
-            box = np.array([*local, *dims, wrap_angle_rad(yaw_enu - lidar_yaw)])
-            boxes.append(box_errors(box, error_stats(self.errors.tp_errors, label), rng))
-            scores.append(self._score(rng, near))
-        return boxes, scores
+        return self._report(rng, frame_idx, again + born)

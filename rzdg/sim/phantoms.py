@@ -168,12 +168,17 @@ class Phantoms:
         gt_classes = np.asarray(gt_classes, dtype=object).reshape(-1)
         self.alive = survivors + (self._births(rng, frame_idx, n_new, gt_lidar, gt_classes)
                                   if n_new else [])
+        return self._report(rng, frame_idx, self.alive)
+
+    def _report(self, rng, frame_idx, phantoms):
+        """LiDAR boxes (with the TP box errors of their range bin) and scores of ``phantoms``
+        (ENU centre, ENU yaw, near, l w h, ...) at a key frame."""
         lidar_yaw_offset = self._yaw_offset(frame_idx)
         boxes, scores = [], []
-        for centre_enu, yaw_enu, near, dims in self.alive:
+        for centre_enu, yaw_enu, near, dims, *_ in phantoms:
             local = self._local(frame_idx, centre_enu)
             label = self.model.range_bin(float(np.hypot(local[0], local[1])))
             box = np.array([*local, *dims, wrap_angle_rad(yaw_enu - lidar_yaw_offset)])
-            boxes.append(box_errors(box, error_stats(errors.tp_errors, label), rng))
+            boxes.append(box_errors(box, error_stats(self.errors.tp_errors, label), rng))
             scores.append(self._score(rng, label, near))
         return boxes, scores
