@@ -42,11 +42,13 @@ $(STAMP): $(REQS)
 			--since $$(cat .rzdg-setup-start); fi
 	@rm -f .rzdg-setup-start
 
-# two pytest-xdist workers, one file each at a time (module fixtures are built once per file)
+# two pytest-xdist workers, one file each at a time (module fixtures are built once per file),
+# in collection order: the slow overfit files first (tests/conftest.py), longest first
 TEST_WORKERS ?= 2
 test: setup
 	RZDG_RECORD_SUITE=$(if $(RECORD),$(CURDIR)/$(RECORD_JSON),) \
-		$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile tests
+		$(PY) -m pytest -q --durations=15 -n $(TEST_WORKERS) --dist loadfile \
+		--no-loadscope-reorder tests
 
 demo: setup
 	$(PY) tools/demo.py --out work_dirs/demo

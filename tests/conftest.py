@@ -16,6 +16,14 @@ def pytest_sessionstart(session):
     _SESSION_START['t'] = time.time()
 
 
+def pytest_collection_modifyitems(config, items):
+    """The slow (overfit) tests first, in their files' order: with ``make test``'s
+    ``--dist loadfile --no-loadscope-reorder`` the workers start on the longest files and the
+    short ones fill in around them, instead of the longest starting last (xdist's default
+    orders files by their number of tests, and an overfit file has one or two)."""
+    items.sort(key=lambda item: item.get_closest_marker('slow') is None)
+
+
 def pytest_runtest_logreport(report):
     if report.when == 'call':
         for name, value in report.user_properties:

@@ -236,7 +236,7 @@ def confidence_sweep(args, argv: list) -> dict:
     command line, recorded with the numbers)."""
     from rzdg.geo.sweep import plot_sweep, sweep_weights
     cfg = load_geoloc_config(args.config)
-    scenes = load_all(args.data, args.split, None, cfg['headings'], args.pred)
+    scenes = load_all(args.data, args.split, None, cfg['headings'], args.pred, args.sweeps)
     candidates = {s.scene: localize_scene(s, cfg, confirm=False) for s in scenes}
     thresholds = np.round(np.arange(0.0, 1.0 + 1e-9, args.sweep_step), 6)
     sweep = sweep_weights(candidates, {s.scene: s.gt for s in scenes},
@@ -244,7 +244,8 @@ def confidence_sweep(args, argv: list) -> dict:
     seed = data_seed(args.data)
     report = dict(
         command='python tools/benchmark_geo.py ' + shlex.join(argv),
-        data=str(args.data), split=args.split, pred_dir=args.pred, config=str(args.config),
+        data=str(args.data), split=args.split, pred_dir=args.pred, sweeps=args.sweeps,
+        config=str(args.config),
         data_seed=seed, geo_tuning_seed=GEO_TUNING_SEED, tuned_on_tuning_seed=seed in TUNING_SEEDS,
         configured_min_confidence=cfg['confidence']['min_confidence'],
         num_candidates=sum(len(p) for p in candidates.values()), commit=git_commit(REPO),
@@ -290,6 +291,9 @@ def _add_sweep_args(parser: argparse.ArgumentParser):
     parser.add_argument('--consistency-weights', type=float, nargs='+', metavar='W',
                         help="with --sweep-confidence: the consistency term's weights to try")
     parser.add_argument('--png', help='F1-versus-threshold curve of the sweep (PNG)')
+    parser.add_argument('--sweeps', action='store_true',
+                        help="with --sweep-confidence: track --pred's files of every sweep of "
+                        "the split's scenes, not only of its key frames")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -351,7 +355,11 @@ def main(argv=None):
     if args.sweep_confidence:
         if not args.data:
             parser.error('--sweep-confidence needs --data (and usually --pred)')
+        if args.sweeps and not args.pred:
+            parser.error('--sweeps has no labels to track: give --pred')
         return confidence_sweep(args, argv)
+    if args.sweeps:
+        parser.error('--sweeps goes with --sweep-confidence')
     if args.validate_noise:
         if not (args.data and args.pred):
             parser.error('--validate-noise needs --data and --pred')

@@ -158,12 +158,14 @@ def train_once(model: str, config, work: Path, data: Path, budget: float, log) -
 
 def geo_preds(model: str, ckpt, work: Path, data: Path, log, tested: bool = True) -> Path:
     """The val predictions the geo rows come from: the model's geo test config's, else its
-    recipe's (the AP test's when ``tested``), run here into ``work/test_geo``."""
+    recipe's (the AP test's when ``tested``), run here into ``work/test_geo``; with the
+    model's ``geo_sweeps``, of every sweep of the val scenes."""
     spec = lb.MODELS[model]
-    if 'geo_config' not in spec and tested:
+    extra = lb.geo_test_args(model, data)
+    if 'geo_config' not in spec and tested and not extra:
         return work / 'test' / 'predictions'
     _run([sys.executable, 'tools/test.py', REPO / spec.get('geo_config', spec['config']), ckpt,
-          '--work-dir', work / 'test_geo', '--data-root', data], log)
+          '--work-dir', work / 'test_geo', '--data-root', data, *extra], log)
     return work / 'test_geo' / 'predictions'
 
 
@@ -183,8 +185,9 @@ def add_outcome(model: str, result: dict, curve, data: Path, config, ckpt, work:
     elif spec['kind'] == 'seg':
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)
     else:
-        result['geo'] = lb.geo_rows(data, preds)
+        result['geo'] = lb.geo_rows(data, preds, spec.get('geo_sweeps', False))
         result['geo_config'] = spec.get('geo_config', spec['config'])
+        result['geo_sweeps'] = bool(spec.get('geo_sweeps', False))
         if spec['kind'] == 'camera':
             pictures.plot_image_boxes(data, preds, work / 'predictions.png', title)
         else:
@@ -236,10 +239,11 @@ def geo_only(args, data: Path):
     work = args.out / model
     work.mkdir(parents=True, exist_ok=True)
     preds = geo_preds(model, weights, work, data, work / 'benchmark_geo_only.log', tested=False)
-    geo = lb.geo_rows(data, preds)
+    geo = lb.geo_rows(data, preds, spec.get('geo_sweeps', False))
     ms = json.loads((preds.parent / 'metrics.json').read_text()).get('inference_ms_per_frame')
     lb.merge_geo(args.results, model, geo, dict(
         seed=args.seed, data=str(data), config=spec.get('geo_config', spec['config']),
+        sweeps=bool(spec.get('geo_sweeps', False)),
         weights=str(Path(weights).relative_to(REPO) if Path(weights).is_absolute()
                     and REPO in Path(weights).parents else weights),
         ms_per_frame=ms, machine=machine_description(), commit=git_commit(REPO),

@@ -26,9 +26,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from rzdg.benchmark.demo import (DEFAULT, DEMO_CHECKPOINT, DEMO_CONFIG, DEMO_SEED, REPO,
-                                 WZDX_DEVICES, WZDX_WORK_ZONES, geolocalize_all, make_data,
-                                 run_detector, seed_problem)
+from rzdg.benchmark.demo import (DEFAULT, DEMO_CHECKPOINT, DEMO_CONFIG, DEMO_SEED,
+                                 DETECTOR_SWEEPS, REPO, WZDX_DEVICES, WZDX_WORK_ZONES,
+                                 geolocalize_all, make_data, run_detector, seed_problem)
 from rzdg.benchmark.readme_tables import demo_table
 from rzdg.geo.run import run_geoloc
 from rzdg.utils.io import atomic_dump_json
@@ -69,9 +69,9 @@ def main(argv=None):
     rows = geolocalize_all(root)
     if args.checkpoint:
         name = Path(args.config).stem.split('_rzdg')[0]
-        rows += geolocalize_all(root, split='train', pred_dir=run_detector(root, out, args.config,
-                                                                 args.checkpoint),
-                                label=f'{name} (trained)')
+        preds = run_detector(root, out, args.config, args.checkpoint, DETECTOR_SWEEPS)
+        rows += geolocalize_all(root, split='train', pred_dir=preds, label=f'{name} (trained)',
+                                sweeps=DETECTOR_SWEEPS)
     print('\nGeo-localization on RZDG-Sim demo scenes, precision / recall / F1 at 1 m:')
     print(demo_table(rows))
     result = run_geoloc(root, split='all', config=DEFAULT, progress=False)

@@ -37,6 +37,10 @@ def parse_args(argv=None):
     src.add_argument('--boxes', choices=['gt'], help='use the ground-truth boxes (labels)')
     src.add_argument('--pred', metavar='DIR',
                      help='per-frame predictions DIR/<frame>.txt (KITTI columns + score)')
+    p.add_argument('--sweeps', action='store_true',
+                   help="with --pred: track the predictions of every sweep of the split's "
+                   'scenes, not only of its key frames (tools/create_data.py --sweeps, then '
+                   'tools/test.py on rzdg_infos_<split>_sweeps.pkl)')
     p.add_argument('--config', default=str(DEFAULT_CONFIG),
                    help='geo-localization config (configs/geoloc/*.py: tracker, merge, fusion, '
                         'transform, headings); default: the measured best, default.py')
@@ -125,7 +129,7 @@ def format_table(results) -> str:
     lines += [_row(f'scene {scene}', r) for scene, r in results['per_scene'].items()]
     lines.append(f"{results['num_predictions']} predictions ({results['num_unconfirmed']} more "
                  f"below their class's min_confidence dropped), {results['num_gt']} ground-truth "
-                 f"objects, {results['num_frames']} key frames in {results['num_scenes']} "
+                 f"objects, {results['num_frames']} frames in {results['num_scenes']} "
                  f"scenes ({results['num_evaluated_scenes']} with geo ground truth)")
     return '\n'.join(lines)
 
@@ -146,7 +150,8 @@ def _run(args) -> dict:
                                 frame=args.frame, heading_q=args.heading_q)
     result = run_geoloc(args.data, args.split, args.pred, config, args.noise,
                         threshold_m=args.threshold_m, all_gt=args.all_gt, matcher=args.matcher,
-                        class_agnostic=args.class_agnostic, progress=not args.quiet)
+                        class_agnostic=args.class_agnostic, progress=not args.quiet,
+                        sweeps=args.sweeps)
     result.write(json=args.out, geojson=args.geojson, plot=args.plot, wzdx=args.wzdx,
                  wzdx_devices=args.wzdx_devices, wzdx_options=wzdx_options(args),
                  zone_link_m=args.zone_link_m)

@@ -1,12 +1,15 @@
 """Evaluate a checkpoint with mmengine's Runner: metric tables, inference time, predictions.
 
     python tools/test.py CONFIG CHECKPOINT [--work-dir DIR] [--show-dir DIR]
-        [--pred-dir DIR] [--cfg-options k=v ...] [--launcher ...]
+        [--pred-dir DIR] [--ann-file PKL] [--format-only] [--cfg-options k=v ...]
+        [--launcher ...]
 
 Prints the metric tables (AP3D / APBEV and geo P/R/F1 for detectors, IoU / Acc for segmenters)
 and the inference time per frame; writes ``<work_dir>/metrics.json`` and, for detectors, the
 per-frame KITTI result files under ``--pred-dir`` (default ``<work_dir>/predictions``), which
-``tools/geoloc.py --pred`` reads (:func:`rzdg.apis.run_test`).
+``tools/geoloc.py --pred`` reads (:func:`rzdg.apis.run_test`). ``--ann-file`` tests on other
+infos of the data root (e.g. ``rzdg_infos_val_sweeps.pkl`` of ``tools/create_data.py
+--sweeps``); ``--format-only`` only writes the result files, as KittiMetric's ``format_only``.
 """
 from __future__ import annotations
 
@@ -24,6 +27,11 @@ def parse_args(argv=None):
     parser.add_argument('--show-dir', help='save visualised predictions to this dir')
     parser.add_argument('--pred-dir', help='per-frame KITTI result files of a 3D detector '
                                            '(default: <work_dir>/predictions)')
+    parser.add_argument('--ann-file', help="test on these infos of the data root instead of "
+                        "the config's (dataset and metrics), e.g. rzdg_infos_val_sweeps.pkl")
+    parser.add_argument('--format-only', action='store_true',
+                        help='only write the 3D detectors\' result files, evaluate nothing '
+                        '(unlabelled sweeps)')
     add_common_args(parser)
     return parse_common(parser, argv)
 
@@ -32,7 +40,8 @@ def main(argv=None):
     args = parse_args(argv)
     try:
         cfg = build_test_config(args.config, args.checkpoint, pred_dir=args.pred_dir,
-                                show_dir=args.show_dir, **load_kwargs(args))
+                                show_dir=args.show_dir, ann_file=args.ann_file,
+                                format_only=args.format_only, **load_kwargs(args))
         check_splits(cfg, ('test',))
     except (RZDGFormatError, ValueError) as err:
         raise SystemExit(f'error: {err}') from None

@@ -10,7 +10,7 @@ _HOMES = {
     'check_splits': 'checks', 'check_gt_samplers': 'checks', 'check_memory': 'checks',
     'check_training': 'train', 'train_model': 'train',
     'run_test': 'test', 'metrics_with_hook_scalars': 'test',
-    'create_infos': 'create_data', 'SPLITS': 'create_data',
+    'create_infos': 'create_data', 'create_sweep_infos': 'create_data', 'SPLITS': 'create_data',
 }
 __all__ = list(_HOMES)
 

@@ -6,7 +6,7 @@ import os.path as osp
 
 from mmengine.config import Config
 
-from rzdg.utils.config import set_data_root
+from rzdg.utils.config import innermost_dataset, set_data_root
 
 
 def load_config(config, data_root=None, cfg_options: dict | None = None, work_dir=None,
@@ -49,16 +49,31 @@ def build_train_config(config, *, amp: bool = False, auto_scale_lr: bool = False
     return cfg
 
 
-def build_test_config(config, checkpoint, *, pred_dir=None, show_dir=None,
-                      **load_kwargs) -> Config:
+def build_test_config(config, checkpoint, *, pred_dir=None, show_dir=None, ann_file=None,
+                      format_only: bool = False, **load_kwargs) -> Config:
     """A test config: :func:`load_config` with the checkpoint, the detectors' KITTI result files
     under ``pred_dir`` (default ``<work_dir>/predictions``) and, with ``show_dir``, the
-    visualisation hook drawing there."""
+    visualisation hook drawing there. ``ann_file``: test on these infos (the dataset's and the
+    metrics'), e.g. ``rzdg_infos_val_sweeps.pkl``; ``format_only``: only write the result
+    files (frames without labels have nothing to be scored against)."""
     cfg = load_config(config, **load_kwargs)
     cfg.load_from = str(checkpoint)
     pred_dir = str(pred_dir) if pred_dir else osp.join(cfg.work_dir, 'predictions')
     evaluators = cfg.test_evaluator if isinstance(cfg.test_evaluator, list) else [
         cfg.test_evaluator]
+    if format_only:
+        evaluators = [m for m in evaluators if m.get('type') == 'RZDGKittiMetric']
+        if not evaluators:
+            raise ValueError(f'{config}: format_only writes 3D detections, and its '
+                             'test_evaluator has no RZDGKittiMetric')
+        for metric in evaluators:
+            metric['format_only'] = True
+        cfg.test_evaluator = evaluators
+    if ann_file is not None:
+        innermost_dataset(cfg.test_dataloader.dataset).ann_file = str(ann_file)
+        for metric in evaluators:
+            if 'ann_file' in metric:
+                metric['ann_file'] = osp.join(osp.dirname(metric['ann_file']), str(ann_file))
     for metric in evaluators:
         if metric.get('type') == 'RZDGKittiMetric' and not metric.get('pred_dir'):
             metric['pred_dir'] = pred_dir

@@ -33,6 +33,41 @@ def _frame_job(frame_id, root_dir, out_dir, with_gt_db):
     return info, entries
 
 
+def _frame_infos(root: RZDGRoot, frame_ids, out_dir: Path, with_gt_db: bool, workers: int,
+                 desc: str) -> list:
+    """(info, GT-database entries) of every frame, checked first, in ``workers`` processes."""
+    job = partial(_frame_job, root_dir=str(root.root), out_dir=str(out_dir),
+                  with_gt_db=with_gt_db)
+    if workers > 1:
+        with Pool(workers) as pool:
+            return list(tqdm(pool.imap(job, frame_ids, chunksize=4), total=len(frame_ids),
+                             desc=f'{desc} infos'))
+    return [job(f) for f in tqdm(frame_ids, desc=f'{desc} infos')]
+
+
+def create_sweep_infos(root_dir, splits=('val',), out_dir=None, workers: int = 1) -> dict:
+    """Write ``rzdg_infos_<split>_sweeps.pkl``: every frame of the split's scenes, in time
+    order, labels where a key frame has them, for a detector's predictions on every sweep
+    (``tools/test.py ... --format-only``; the geo stage's ``--sweeps``). Returns the paths."""
+    from rzdg.datasets.scenes import split_sweeps
+    root = RZDGRoot(root_dir)
+    out_dir = Path(out_dir or root_dir)
+    written = {}
+    for split in splits:
+        frame_ids = split_sweeps(root, split)
+        if not frame_ids:
+            raise RZDGFormatError(root.root / 'ImageSets' / f'{split}.txt',
+                                  'no frame of this split is in a sequences/<scene>.txt')
+        results = _frame_infos(root, frame_ids, out_dir, False, workers, f'{split} sweeps')
+        infos = {'metainfo': info_metainfo(split), 'data_list': [r[0] for r in results]}
+        path = out_dir / f'rzdg_infos_{split}_sweeps.pkl'
+        atomic_dump_pickle(path, infos)
+        written[split] = path
+        print(f'{split} sweeps: {len(frame_ids)} frames of '
+              f'{len({i["scene"] for i in infos["data_list"]})} scenes -> {path}')
+    return written
+
+
 def create_infos(root_dir, out_dir=None, workers: int = 1, splits=SPLITS) -> dict[str, Path]:
     """Write ``rzdg_infos_<split>.pkl`` for every split that has an ImageSets file, and for
     train ``rzdg_dbinfos_train.pkl`` with ``kitti_gt_database/``; returns their paths. Bad
@@ -48,14 +83,7 @@ def create_infos(root_dir, out_dir=None, workers: int = 1, splits=SPLITS) -> dic
         if not frame_ids:
             print(f"warning: {root.root / 'ImageSets' / f'{split}.txt'}: empty split; a config "
                   'that trains or validates on it stops in tools/train.py', file=sys.stderr)
-        job = partial(_frame_job, root_dir=str(root.root), out_dir=str(out_dir),
-                      with_gt_db=split == 'train')
-        if workers > 1:
-            with Pool(workers) as pool:
-                results = list(tqdm(pool.imap(job, frame_ids, chunksize=4), total=len(frame_ids),
-                                    desc=f'{split} infos'))
-        else:
-            results = [job(f) for f in tqdm(frame_ids, desc=f'{split} infos')]
+        results = _frame_infos(root, frame_ids, out_dir, split == 'train', workers, split)
         infos = {'metainfo': info_metainfo(split), 'data_list': [r[0] for r in results]}
         path = out_dir / f'rzdg_infos_{split}.pkl'
         atomic_dump_pickle(path, infos)

@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from rzdg.benchmark.learning import MODELS
 from rzdg.geo.config import load_geoloc_config
 from rzdg.geo.run import run_geoloc
 from rzdg.sim import generate_dataset
@@ -18,6 +19,8 @@ DEMO_CHECKPOINT = str(REPO / 'checkpoints' / 'pointpillars_rzdg_sim_cpu.pth')
 # (rzdg.benchmark.learning.TUNING_SEEDS): drives no shipped model or setting has seen
 DEMO_SEED = 2027
 DEMO_LIDAR = dict(lidar_beams=64, lidar_columns=1024)   # the detector's training LiDAR
+# the detector's rows track its boxes of every sweep when the benchmark's geo rows do
+DETECTOR_SWEEPS = bool(MODELS['pointpillars'].get('geo_sweeps', False))
 DEFAULT = load_geoloc_config()     # configs/geoloc/default.py
 FUSIONS = ('lf', 'wa', DEFAULT['fusion']['method'])
 TRANSFORMS = ('paper', 'exact')
@@ -64,33 +67,34 @@ def make_data(out: Path, scenes: int, frames: int, seed: int, detector: bool) ->
 
 
 def geolocalize_all(root: Path, split: str = 'all', pred_dir=None,
-                    label: str = 'detector') -> list[dict]:
+                    label: str = 'detector', sweeps: bool = False) -> list[dict]:
     """The table's rows: every fusion x transform on GT boxes and simulated noise, or on
-    ``pred_dir``'s predictions (labelled ``label``)."""
+    ``pred_dir``'s predictions (labelled ``label``; ``sweeps``: of every sweep)."""
     rows = []
     sources = [(label, None)] if pred_dir else BOXES
     for label, noise in sources:
         for fusion in FUSIONS:
             for transform in TRANSFORMS:
                 config = load_geoloc_config(None, fusion=fusion, transform=transform)
-                res = run_geoloc(root, split, pred_dir, config, noise, progress=False).results
+                res = run_geoloc(root, split, pred_dir, config, noise, progress=False,
+                                 sweeps=sweeps).results
                 rows.append(dict(boxes=label, fusion=fusion, transform=transform,
                                  **{k: res[k] for k in ('precision', 'recall', 'f1', 'tp', 'fp',
                                                         'fn', 'mean_error_m')}))
     return rows
 
 
-def run_detector(root: Path, out: Path, config, checkpoint) -> Path:
-    """The checkpoint tested (:func:`rzdg.apis.run_test`) on the demo data; returns the
-    prediction folder."""
-    from rzdg.apis import build_test_config, create_infos, run_test
+def run_detector(root: Path, out: Path, config, checkpoint, sweeps: bool = False) -> Path:
+    """The checkpoint tested (:func:`rzdg.apis.run_test`) on the demo data (every demo scene
+    is in train), with ``sweeps`` on every sweep (boxes only); returns the prediction folder."""
+    from rzdg.apis import build_test_config, create_infos, create_sweep_infos, run_test
     create_infos(root)
+    if sweeps:
+        create_sweep_infos(root, ('train',))
     pred_dir = out / 'predictions'
-    cfg = build_test_config(config, checkpoint, data_root=root,
-                            work_dir=out / 'detector', pred_dir=pred_dir)
-    for name in ('test_dataloader',):
-        cfg[name].dataset.ann_file = 'rzdg_infos_train.pkl'   # every demo scene is in train
-    for metric in cfg.test_evaluator:
-        metric['ann_file'] = 'rzdg_infos_train.pkl'   # under the metric's data_root
+    cfg = build_test_config(config, checkpoint, data_root=root, work_dir=out / 'detector',
+                            pred_dir=pred_dir, format_only=sweeps,
+                            ann_file='rzdg_infos_train_sweeps.pkl' if sweeps
+                            else 'rzdg_infos_train.pkl')
     run_test(cfg)
     return pred_dir

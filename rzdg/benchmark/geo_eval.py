@@ -20,13 +20,14 @@ VALIDATION_PIPELINES = {'default': {}, 'lf': dict(fusion='lf'), 'wa': dict(fusio
 VALIDATION_BAR_F1 = 0.05
 
 
-def load_all(root, split: str, noise, headings=None, pred_dir=None) -> list:
-    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files;
-    ``headings``: a geo config's section (None: raw headings)."""
+def load_all(root, split: str, noise, headings=None, pred_dir=None, sweeps: bool = False) -> list:
+    """Every scene of a split with its key frames' boxes: labels, or ``pred_dir``'s files
+    (``sweeps``: of every sweep that has one); ``headings``: a geo config's section (None: raw
+    headings)."""
     data = RZDGRoot(root)
     return [load_scene(data, s, f, pred_dir, noise=noise,
                        headings=HeadingParams.from_dict(headings))
-            for s, f in scene_key_frames(data, split, pred_dir).items()]
+            for s, f in scene_key_frames(data, split, pred_dir, sweeps=sweeps).items()]
 
 
 def labels_of_prediction_frames(root, split: str, pred_dir, noise, headings) -> list:

@@ -169,20 +169,34 @@ def summarise(model: str, metrics: dict, curve: dict, train_min: float,
     return out
 
 
-def geo_rows(data: Path, pred_dir: Path | None) -> dict:
+def geo_rows(data: Path, pred_dir: Path | None, sweeps: bool = False) -> dict:
     """Geo-localization P / R / F1 at 1 m of the val split: the default pipeline and the
-    paper's last-frame (LF) and weighted-average (WA) fusions; GT boxes when no ``pred_dir``."""
+    paper's last-frame (LF) and weighted-average (WA) fusions; GT boxes when no ``pred_dir``;
+    ``sweeps``: ``pred_dir`` holds every sweep of the val scenes (:func:`geo_test_args`)."""
     from rzdg.geo import load_geoloc_config, run_geoloc
     rows = {}
     for name, fusion in (('default', None), ('lf', 'lf'), ('wa', 'wa')):
         res = run_geoloc(data, 'val', pred_dir, load_geoloc_config(None, fusion=fusion),
-                         progress=False).results
+                         progress=False, sweeps=sweeps).results
         rows[name] = {k: round(float(res[k]), 4) for k in ('precision', 'recall', 'f1')}
         rows[name]['mean_error_m'] = res.get('mean_error_m')
         rows[name]['per_class'] = {
             cls: {k: round(float(v[k]), 4) for k in ('precision', 'recall', 'f1')}
             for cls, v in res['per_class'].items()}
     return rows
+
+
+def geo_test_args(model: str, data: Path) -> list[str]:
+    """tools/test.py's extra arguments for the predictions a model's geo rows come from: with
+    ``geo_sweeps`` every sweep of the val scenes (their infos written first if missing), boxes
+    only, since sweeps have no labels to score them against."""
+    if not MODELS[model].get('geo_sweeps'):
+        return []
+    infos = Path(data) / 'rzdg_infos_val_sweeps.pkl'
+    if not infos.is_file():
+        from rzdg.apis import create_sweep_infos
+        create_sweep_infos(data, ('val',), workers=2)
+    return ['--ann-file', infos.name, '--format-only']
 
 
 def merge_geo(path: Path, model: str, geo: dict, meta: dict):

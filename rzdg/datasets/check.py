@@ -12,7 +12,8 @@ from pathlib import Path
 from rzdg.format import (RZDGFormatError, RZDGRoot, read_image_size, read_imageset,
                                    read_mask)
 
-_INFO_NAME = re.compile(r'rzdg_infos_(\w+)\.pkl$')
+# rzdg_infos_<split>.pkl, and rzdg_infos_<split>_sweeps.pkl (every sweep of the split's scenes)
+_INFO_NAME = re.compile(r'rzdg_infos_(\w+?)(?:_sweeps)?\.pkl$')
 
 
 def check_frame(root: RZDGRoot, frame_id: str, points=None):

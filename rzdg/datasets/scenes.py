@@ -36,12 +36,14 @@ class FrameData:
 
 @dataclass
 class SceneData:
-    """A scene's key frames in time order and its ground truth (None: not surveyed)."""
+    """A scene's frames in time order and its ground truth (None: not surveyed);
+    ``sweeps_per_key``: frames per key-frame interval (1: key frames only)."""
 
     scene: str
     frames: list[FrameData]
     gt: list[GeoObject] | None = None
     notes: list[str] = field(default_factory=list)
+    sweeps_per_key: int = 1
 
 
 def split_frames(root: RZDGRoot, split: str) -> list[str]:
@@ -60,11 +62,16 @@ def split_frames(root: RZDGRoot, split: str) -> list[str]:
 
 
 def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None,
-                     detections: dict | None = None) -> dict[str, list[str]]:
-    """``{scene: key frame ids in time order}``: the split's frames with labels (GT boxes), a
-    prediction file (``pred_dir``) or in-memory predictions (``detections``)."""
+                     detections: dict | None = None, sweeps: bool = False) -> dict[str, list[str]]:
+    """``{scene: frame ids in time order}``: the split's key frames with labels (GT boxes), a
+    prediction file (``pred_dir``) or in-memory predictions (``detections``). ``sweeps``: every
+    frame of the split's scenes that has predictions, unannotated sweeps included (the LiDAR
+    runs faster than the key frames are annotated: RZDG-Sim 10 Hz / 2.5 Hz, the paper's real
+    data 20 Hz / 2 Hz); a detector sees each object in more frames."""
+    if sweeps and pred_dir is None and detections is None:
+        raise ValueError('sweeps have no labels: geo-localizing every sweep needs predictions')
     wanted = set()
-    for frame_id in split_frames(root, split):
+    for frame_id in (split_sweeps(root, split) if sweeps else split_frames(root, split)):
         if detections is not None:
             has = frame_id in detections
         elif pred_dir:
@@ -83,6 +90,27 @@ def scene_key_frames(root: RZDGRoot, split: str, pred_dir=None,
         logger.warning('%d key frames are in no sequences/<scene>.txt and are skipped '
                        '(e.g. %s)', len(wanted - placed), sorted(wanted - placed)[0])
     return out
+
+
+def split_sweeps(root: RZDGRoot, split: str) -> list[str]:
+    """Every frame, in time order, of each scene that holds a key frame of ``split``."""
+    keys = set(split_frames(root, split))
+    return [f for seq in root.scenes().values() if keys.intersection(seq.frame_ids)
+            for f in seq.frame_ids]
+
+
+def sweeps_per_key_frame(root: RZDGRoot, scene: str, frame_ids) -> int:
+    """How many of ``frame_ids``' time steps one key-frame interval of ``scene`` spans (key
+    frames: its labelled frames), from the median steps: 1 for key frames, 4 for every sweep of
+    RZDG-Sim (10 Hz / 2.5 Hz)."""
+    seq = root.scenes()[scene]
+    stamps = dict(zip(seq.frame_ids, seq.timestamps_s))
+    key_t = [stamps[f] for f in seq.frame_ids if root.has_labels(f)]
+    used_t = [stamps[f] for f in frame_ids]
+    if len(key_t) < 2 or len(used_t) < 2:
+        return 1
+    return max(1, int(round(float(np.median(np.diff(key_t)))
+                            / float(np.median(np.diff(used_t))))))
 
 
 def select_ground_truth(root: RZDGRoot, scene: str, frame_ids, all_gt: bool = False):
@@ -140,4 +168,5 @@ def read_scene(root: RZDGRoot, scene: str, frame_ids, pred_dir=None,
             np.array([o.cls for o in objs], dtype=object),
             np.array([1.0 if o.score is None else o.score for o in objs]), ids, occluded))
     gt, note = select_ground_truth(root, scene, frame_ids, all_gt)
-    return SceneData(scene, frames, gt, [note] if note else [])
+    return SceneData(scene, frames, gt, [note] if note else [],
+                     sweeps_per_key_frame(root, scene, frame_ids))

@@ -90,3 +90,23 @@ def confidence_params(cfg: dict):
     """The config's :class:`~rzdg.geo.confidence.ConfidenceParams` (its ``confidence``)."""
     from rzdg.geo.confidence import ConfidenceParams
     return ConfidenceParams.from_dict(cfg['confidence'])
+
+
+def at_sweep_rate(cfg: dict, sweeps_per_key: int) -> GeoLocConfig:
+    """The config for boxes of every sweep: the tracker's ``min_hits`` and ``max_age`` count
+    key frames (the rate its settings were chosen at), so they are scaled to the same time span
+    in sweeps; everything else is per second or per object already."""
+    k = int(sweeps_per_key)
+    if k < 1:
+        raise ValueError(f'sweeps per key frame must be >= 1, got {sweeps_per_key}')
+    if k == 1:
+        return cfg
+    from rzdg.tracking.config import ClassTrackerConfig
+    defaults = ClassTrackerConfig()
+    out = GeoLocConfig(copy.deepcopy(dict(cfg)))
+    classes = out['tracker'].get('classes') or {'default': {}}
+    for cls_cfg in classes.values():
+        for key in ('min_hits', 'max_age'):
+            cls_cfg[key] = int(cls_cfg.get(key, getattr(defaults, key))) * k
+    out['tracker']['classes'] = classes
+    return out

@@ -20,7 +20,8 @@ import numpy as np
 from rzdg.format import RZDGRoot
 from rzdg.datasets.scenes import SceneData, read_scene
 from rzdg.geo.confidence import combine, confirmed, consistency, in_fov, visibility_ratio
-from rzdg.geo.config import GeoLocConfig, confidence_params, fusion_params, load_geoloc_config
+from rzdg.geo.config import (GeoLocConfig, at_sweep_rate, confidence_params, fusion_params,
+                             load_geoloc_config)
 from rzdg.geo.exact import SceneFrame
 from rzdg.geo.fusion import (FUSIONS, TRANSFORMS, SceneObservations, fuse_tracklet,
                              observation_enu, observation_sigma_m)
@@ -185,8 +186,9 @@ def tracker_inputs(scene: SceneData, config: dict) -> tuple[SceneFrame, dict, li
 
 def track_scene(scene: SceneData, config: dict | None = None) -> SceneTracks:
     """Track a scene's boxes with the config's tracker (the first stage of
-    :func:`localize_scene`)."""
-    config = _loaded(config)
+    :func:`localize_scene`); a scene of every sweep with its frame counts scaled to the sweep
+    rate (:func:`~rzdg.geo.config.at_sweep_rate`)."""
+    config = at_sweep_rate(_loaded(config), scene.sweeps_per_key)
     if not scene.frames:
         empty = np.zeros(0)
         return SceneTracks(scene, None, empty.astype(np.int64), np.zeros((0, 3)), empty, empty,

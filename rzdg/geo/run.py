@@ -106,15 +106,18 @@ class GeoResult:
 
 def run_geoloc(root, split: str = 'val', source=None, config=None, noise=None,
                threshold_m: float = 1.0, all_gt: bool = False, matcher: str = 'hungarian',
-               class_agnostic: bool = False, progress: bool = True) -> GeoResult:
+               class_agnostic: bool = False, progress: bool = True,
+               sweeps: bool = False) -> GeoResult:
     """Geo-localize a split of a dataset and evaluate it, in memory.
 
     ``source``: the boxes (:meth:`BoxSource.of`: None for the labels, a prediction folder, or
     a BoxSource); ``config``: a geo config (``configs/geoloc/*.py`` path, dict or
     :class:`~rzdg.geo.config.GeoLocConfig`; None: ``default.py``; overrides through
     :func:`~rzdg.geo.config.load_geoloc_config`); ``noise``: a perturbation of the boxes and
-    poses (a :class:`rzdg.sim.noise.NoiseConfig` or its spec string). The result's ``results``
-    hold ``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``, ``mean_error_m``,
+    poses (a :class:`rzdg.sim.noise.NoiseConfig` or its spec string); ``sweeps``: track the
+    predictions of every sweep of the split's scenes, not only of its key frames (the
+    tracker's frame counts scaled to the sweep rate, :func:`~rzdg.geo.config.at_sweep_rate`).
+    The result's ``results`` hold ``precision``, ``recall``, ``f1``, ``tp``, ``fp``, ``fn``, ``mean_error_m``,
     ``per_class``, ``per_scene``, ``objects`` (each with its confidence), ``num_unconfirmed``
     (objects below ``min_confidence``, neither published nor evaluated), ``settings``, ..."""
     source = BoxSource.of(source)
@@ -122,7 +125,7 @@ def run_geoloc(root, split: str = 'val', source=None, config=None, noise=None,
     cfg = load_geoloc_config(config)
     noise = scene_noise(noise)
     data = RZDGRoot(root)
-    scenes = scene_key_frames(data, split, source.pred_dir, source.detections)
+    scenes = scene_key_frames(data, split, source.pred_dir, source.detections, sweeps=sweeps)
     if not scenes:
         logger.warning('no key frames with %s in split %r of %s',
                        'labels' if source.kind == 'labels' else 'predictions', split, root)
@@ -139,7 +142,8 @@ def run_geoloc(root, split: str = 'val', source=None, config=None, noise=None,
                       pred_dir=None if source.pred_dir is None else str(source.pred_dir),
                       fusion=cfg['fusion']['method'], transform=cfg['transform']['method'],
                       frame=cfg['transform']['tracking_frame'], matcher=matcher,
-                      class_agnostic=class_agnostic, all_gt=all_gt,
+                      class_agnostic=class_agnostic, all_gt=all_gt, sweeps=sweeps,
+                      sweeps_per_key_frame=sorted(set(run.sweeps_per_key.values())),
                       noise=None if noise is None else noise.as_dict(),
                       heading_q=cfg['headings']['smooth_q'], config=dict(cfg)),
         objects=[p.properties() for p in all_preds])
@@ -154,6 +158,7 @@ class _SplitRun:
     trajectories: dict
     num_frames: int
     num_unconfirmed: int
+    sweeps_per_key: dict = field(default_factory=dict)
 
 
 def _localize_split(data: RZDGRoot, scenes: dict, source: BoxSource, cfg, noise, all_gt: bool,
@@ -170,6 +175,7 @@ def _localize_split(data: RZDGRoot, scenes: dict, source: BoxSource, cfg, noise,
         for note in scene_data.notes:
             logger.info(note)
         run.num_frames += len(frame_ids)
+        run.sweeps_per_key[scene] = scene_data.sweeps_per_key
         candidates = localize_scene(scene_data, cfg, confirm=False)
         run.predictions[scene] = confirmed(candidates, evidence)
         run.num_unconfirmed += len(candidates) - len(run.predictions[scene])

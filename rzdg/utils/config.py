@@ -28,3 +28,10 @@ def set_data_root(cfg, root: str):
                 node[key] = root + value[len(old_root):]
     cfg['data_root'] = root
     return cfg
+
+
+def innermost_dataset(dataset_cfg):
+    """The dataset config inside RepeatDataset / CBGS-style wrappers."""
+    while 'dataset' in dataset_cfg:
+        dataset_cfg = dataset_cfg['dataset']
+    return dataset_cfg
