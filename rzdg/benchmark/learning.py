@@ -18,9 +18,8 @@ TUNING_SEEDS = (0, 7, 11)
 # box heights, so labels stay at native resolution even for LiDAR-only recipes.
 DATA = dict(scenes=20, frames=100, key_every=4, lidar_beams=64, lidar_columns=1024)
 
-# PointPillars 80 min: its 69.12 m grid costs ~1.5x the 46.08 m grid's 60-min step budget
 MODELS = {
-    'pointpillars': dict(kind='lidar', budget_min=80),
+    'pointpillars': dict(kind='lidar', budget_min=60),
     'mvxnet': dict(kind='fusion', budget_min=90),
     'smoke': dict(kind='camera', budget_min=60),
     'segformer': dict(kind='seg', budget_min=30),
