@@ -249,7 +249,7 @@ def confidence_sweep(args, argv: list) -> dict:
         data_seed=seed, geo_tuning_seed=GEO_TUNING_SEED, tuned_on_tuning_seed=seed in TUNING_SEEDS,
         configured_min_confidence=cfg['confidence']['min_confidence'],
         num_candidates=sum(len(p) for p in candidates.values()), commit=git_commit(REPO),
-        **sweep)
+        machine=machine_description(), **sweep)
     if seed not in TUNING_SEEDS:
         print(f'warning: {args.data} is seed {seed}, not a tuning seed {TUNING_SEEDS}: '
               'thresholds chosen here are tuned on evaluation data', file=sys.stderr)

@@ -2,16 +2,23 @@
 # Read by tools/geoloc.py, RZDGGeoMetric, tools/demo.py and the benchmarks (rzdg/geo/config.py);
 # every geo-localization setting lives here or in paper.py, nowhere else.
 
-# AB3DMOT-style tracker: a 2 m gate widened by 0.1 m per metre of range (GNSS/INS heading noise
-# moves far detections most), measurement noise growing with range, 2 hits to confirm, 4 missed
-# key frames to die. Each frame's detections first go through a BEV NMS at IoU 0.1 per class
+# AB3DMOT-style tracker: a 2 m gate (barriers 1.75 m) widened by 0.1 m per metre of range
+# (GNSS/INS heading noise moves far detections most), measurement noise growing with range, 2 hits
+# to confirm, 4 missed key frames to die (on every sweep both count key-frame intervals:
+# rzdg.geo.config.at_sweep_rate). Barriers set end to end stand 1.7 m (boards) to 3.55 m apart,
+# centre to centre: a 2 m gate let a barrier's track step onto its neighbour's detections when
+# the detector missed it. On tuning seed 7 (best F1 per class, every sweep, the sweep of the
+# confidence comment) barrier gate 2.0 / 1.75 / 1.5 gave 0.711 / 0.715 / 0.716 and on tuning
+# seed 11 0.827 / 0.840 / 0.835 (key frames: seed 7 0.708 / 0.726 / 0.722, seed 11 0.779 /
+# 0.788 / 0.784); the beacons' 1.5 m changed their F1 by under 0.005.
+# Each frame's detections first go through a BEV NMS at IoU 0.1 per class
 # (rzdg/tracking/preprocess.py): the detector's own NMS keeps overlaps up to 0.4, so that
 # barriers set end to end survive, and its duplicates would be born as tracks. Chosen on tuning
-# seed 7 with the confidence thresholds below (best F1 per class over min_confidence, all 20
-# scenes, by nms_iou None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.863 / 0.876 / 0.876 / 0.873 /
-# 0.875, barrier 0.535 / 0.690 / 0.708 / 0.660 / 0.589 (each sweep as in the confidence comment,
-# with `--config` a copy of this file with that nms_iou; on the 46.08 m grid's predictions
-# before: barrier 0.514 / 0.633 / 0.679 / 0.648 / 0.572).
+# seed 7 with the confidence thresholds of 2026-12-22 (key frames, best F1 per class over
+# min_confidence, all 20 scenes, by nms_iou None / 0.01 / 0.1 / 0.2 / 0.3): road_beacon 0.863 /
+# 0.876 / 0.876 / 0.873 / 0.875, barrier 0.535 / 0.690 / 0.708 / 0.660 / 0.589 (with `--config`
+# a copy of this file with that nms_iou; on the 46.08 m grid's predictions before: barrier
+# 0.514 / 0.633 / 0.679 / 0.648 / 0.572).
 tracker = dict(
     type='RZDGTracker',
     score_thr=0.2,
@@ -22,7 +29,7 @@ tracker = dict(
     classes=dict(
         road_beacon=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2,
                          max_age=4, gate_per_m=0.1, nms_iou=0.1),
-        barrier=dict(metric='dist_3d', gate=2.0, matcher='hungarian', min_hits=2, max_age=4,
+        barrier=dict(metric='dist_3d', gate=1.75, matcher='hungarian', min_hits=2, max_age=4,
                      gate_per_m=0.1, nms_iou=0.1)))
 # tracklets of one static object split by a lost track are merged (rzdg/geo/merge.py)
 merge = dict(dist_m=1.0, sigma_k=2.0, max_m=3.0)
@@ -48,19 +55,19 @@ confidence = dict(
     # how far one object's box centres may spread besides the noise model (partial views)
     size_m=dict(road_beacon=0.3, barrier=1.0),
     # Weights and thresholds chosen on tuning seed 7 (rzdg.geo.config.GEO_TUNING_SEED; RZDG-Sim,
-    # all 20 scenes: 500 key frames at 2.5 Hz, 254 beacons / 217 barriers, none of them seen in
-    # training) from the shipped CPU PointPillars' predictions on the 69.12 m grid (the
-    # 2,254-iteration detector of learning.json, NMS at 0.4): every visibility x consistency
-    # weight pair, each class's threshold the lowest of its highest F1 @ 1 m, the pair of the
-    # highest mean of those F1s:
+    # all 20 scenes: 2,000 sweeps at 10 Hz, 500 of them key frames, 254 beacons / 217 barriers,
+    # none of them seen in training) from the shipped CPU PointPillars' boxes of every sweep on
+    # the 69.12 m grid (the 2,254-iteration detector of learning.json, NMS at 0.4): every
+    # visibility x consistency weight pair, each class's threshold the lowest of its highest
+    # F1 @ 1 m, the pair of the highest mean of those F1s:
+    #   D=work_dirs/tuning/data_seed7
+    #   python tools/create_data.py --root $D --sweeps val train --workers 2
     #   for split in val train; do python tools/test.py configs/pointpillars_rzdg_sim_cpu_geo.py \
-    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/tuning/pp_geo_$split \
-    #       --data-root work_dirs/tuning/data_seed7 --pred-dir work_dirs/tuning/pp_geo/predictions \
-    #       --cfg-options test_dataloader.dataset.ann_file=rzdg_infos_$split.pkl \
-    #       test_evaluator.0.ann_file=rzdg_infos_$split.pkl \
-    #       test_evaluator.1.ann_file=rzdg_infos_$split.pkl; done
-    #   python tools/benchmark_geo.py --data work_dirs/tuning/data_seed7 --split all \
-    #       --pred work_dirs/tuning/pp_geo/predictions --sweep-confidence --sweep-step 0.01 \
+    #       checkpoints/pointpillars_rzdg_sim_cpu.pth --work-dir work_dirs/s7/test_$split \
+    #       --data-root $D --pred-dir work_dirs/s7/predictions \
+    #       --ann-file rzdg_infos_${split}_sweeps.pkl --format-only; done
+    #   python tools/benchmark_geo.py --data $D --split all --pred work_dirs/s7/predictions \
+    #       --sweeps --sweep-confidence --sweep-step 0.01 \
     #       --visibility-weights 0 0.125 0.25 0.5 1 --consistency-weights 0 0.25 0.5 1 \
     #       --json benchmarks/results/geo_confidence_sweep_seed7.json \
     #       --png benchmarks/results/geo_confidence_sweep_seed7.png
@@ -69,11 +76,12 @@ confidence = dict(
     # full weight on visibility drops true barriers the detector finds in under half of the
     # frames they are in view, and consistency never helped: false tracks are as consistent as
     # true ones, so it is computed and published but weighs nothing. Thresholds:
-    # road_beacon 0.34: F1 0.876 (P 0.907, R 0.846); barrier 0.31: F1 0.708 (P 0.846, R 0.608).
-    # On the training grid (46.08 m, fov x_max_m 46.08) the same sweep gave 0.864 / 0.679 at
-    # 0.37 / 0.29; a barrier min_hits of 1 instead of 2 changed its F1 by 0.001 (46.08 m).
-    # The previous detector (2,400 iterations, learning.json before 2026-12-22), 46.08 m: mean
-    # best F1 0.754 (beacon 0.876 / barrier 0.633), against 0.772 for the shipped one there.
-    # The barriers' recall is the detector's: see README, Results.
+    # road_beacon 0.35: F1 0.879 (P 0.938, R 0.827); barrier 0.29: F1 0.715 (P 0.825, R 0.631).
+    # Key frames alone (without --sweeps, gate 2 m) gave 0.876 / 0.708 at 0.34 / 0.31; on tuning
+    # seed 11 every sweep gave 0.898 / 0.840 (key frames 0.867 / 0.794). Of seed 7's barriers,
+    # 70 of 217 never got a track within 1 m with either: 42 of them were never nearer than
+    # 46 m (21 never nearer than 70 m, beyond the grid), and the near ones were partly or
+    # heavily occluded (KITTI 1-2) in most of their frames. The barriers' recall is the
+    # detector's: see README, Results.
     weights=dict(score=1.0, visibility=0.25, consistency=0.0),
-    min_confidence=dict(road_beacon=0.34, barrier=0.31))
+    min_confidence=dict(road_beacon=0.35, barrier=0.29))

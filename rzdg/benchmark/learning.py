@@ -30,9 +30,13 @@ for _name, _spec in MODELS.items():
     _spec['config'] = f'configs/{_name}_rzdg_sim_cpu.py'
 # the test config whose predictions the geo rows come from (else the recipe's): PointPillars runs
 # its trained weights on the paper's 69.12 m grid for geo-localization; the released weights a
-# --geo-only run re-measures
+# --geo-only run re-measures; ``geo_sweeps``: its boxes of every sweep of the val scenes (10 Hz),
+# not only of the key frames (2.5 Hz), are tracked: the mean best geo F1 of the two classes
+# (configs/geoloc/default.py) went 0.801 -> 0.797 on tuning seed 7 and 0.833 -> 0.869 on tuning
+# seed 11, 0.817 -> 0.833 over both
 MODELS['pointpillars'].update(geo_config='configs/pointpillars_rzdg_sim_cpu_geo.py',
-                              shipped='checkpoints/pointpillars_rzdg_sim_cpu.pth')
+                              shipped='checkpoints/pointpillars_rzdg_sim_cpu.pth',
+                              geo_sweeps=True)
 
 TRAIN_DONE = 'train_done.json'
 
