@@ -11,7 +11,8 @@ geo-localization.
    name it) nor a tuning seed: the detector rows are measured on layouts it never saw, and
    the demo refuses a checkpoint's own training seed.
 2. The detector (default: the committed CPU PointPillars, checkpoints/, trained by
-   tools/benchmark_learning.py) runs on it through tools/test.py.
+   tools/benchmark_learning.py) runs on it through tools/test.py, on every sweep when the
+   benchmark's geo rows do (``DETECTOR_SWEEPS``).
 3. The tracker-based geo-localization runs with the ground-truth boxes, with simulated
    detector noise (``rzdg/sim/noise.py``) and with the detector's predictions, for the fusions
    LF / WA (the paper) / robust (ours) x the paper's and the exact transform: one table.
@@ -24,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+import time
 from pathlib import Path
 
 from rzdg.benchmark.demo import (DEFAULT, DEMO_CHECKPOINT, DEMO_CONFIG, DEMO_SEED,
@@ -64,6 +66,7 @@ def parse_args(argv=None):
 
 def main(argv=None):
     args = parse_args(argv)
+    start = time.perf_counter()
     out = Path(args.out)
     root = make_data(out, args.scenes, args.frames, args.seed, bool(args.checkpoint))
     rows = geolocalize_all(root)
@@ -84,7 +87,8 @@ def main(argv=None):
         from rzdg.utils.provenance import git_commit, machine_description
         atomic_dump_json(args.record, dict(
             rows=rows, seed=args.seed, scenes=args.scenes, frames=args.frames,
-            checkpoint=args.checkpoint or None, commit=git_commit(REPO),
+            checkpoint=args.checkpoint or None, detector_sweeps=DETECTOR_SWEEPS,
+            seconds=round(time.perf_counter() - start, 1), commit=git_commit(REPO),
             machine=machine_description(), command=' '.join(['python', 'tools/demo.py',
                                                              *sys.argv[1:]])))
     print(f'\ndefault ({DEFAULT["fusion"]["method"]} + {DEFAULT["transform"]["method"]}, GT '
