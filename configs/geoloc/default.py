@@ -7,10 +7,12 @@
 # to confirm, 4 missed key frames to die (on every sweep both count key-frame intervals:
 # rzdg.geo.config.at_sweep_rate). Barriers set end to end stand 1.7 m (boards) to 3.55 m apart,
 # centre to centre: a 2 m gate let a barrier's track step onto its neighbour's detections when
-# the detector missed it. On tuning seed 7 (best F1 per class, every sweep, the sweep of the
-# confidence comment) barrier gate 2.0 / 1.75 / 1.5 gave 0.711 / 0.715 / 0.716 and on tuning
-# seed 11 0.827 / 0.840 / 0.835 (key frames: seed 7 0.708 / 0.726 / 0.722, seed 11 0.779 /
-# 0.788 / 0.784); the beacons' 1.5 m changed their F1 by under 0.005.
+# the detector missed it. On tuning seed 7 (best barrier F1, every sweep: the sweep of the
+# confidence comment with `--config` a copy of this file with that gate and only its weights,
+# `--visibility-weights 0.25 --consistency-weights 0`) barrier gate 2.0 / 1.75 / 1.5 gave
+# 0.711 / 0.715 / 0.716 and on tuning seed 11 0.827 / 0.840 / 0.835 (key frames: seed 7
+# 0.708 / 0.726 / 0.722, seed 11 0.779 / 0.788 / 0.784); a beacon gate of 1.5 m changed their
+# F1 by under 0.005.
 # Each frame's detections first go through a BEV NMS at IoU 0.1 per class
 # (rzdg/tracking/preprocess.py): the detector's own NMS keeps overlaps up to 0.4, so that
 # barriers set end to end survive, and its duplicates would be born as tracks. Chosen on tuning
@@ -77,11 +79,11 @@ confidence = dict(
     # frames they are in view, and consistency never helped: false tracks are as consistent as
     # true ones, so it is computed and published but weighs nothing. Thresholds:
     # road_beacon 0.35: F1 0.879 (P 0.938, R 0.827); barrier 0.29: F1 0.715 (P 0.825, R 0.631).
-    # Key frames alone (without --sweeps, gate 2 m) gave 0.876 / 0.708 at 0.34 / 0.31; on tuning
-    # seed 11 every sweep gave 0.898 / 0.840 (key frames 0.867 / 0.794). Of seed 7's barriers,
-    # 70 of 217 never got a track within 1 m with either: 42 of them were never nearer than
-    # 46 m (21 never nearer than 70 m, beyond the grid), and the near ones were partly or
-    # heavily occluded (KITTI 1-2) in most of their frames. The barriers' recall is the
-    # detector's: see README, Results.
+    # Key frames alone (without --sweeps) gave 0.876 / 0.726 at 0.34 / 0.31 (gate 2 m: 0.876 /
+    # 0.708, the thresholds before); on tuning seed 11 every sweep gave 0.898 / 0.840 and key
+    # frames 0.881 / 0.789 (benchmarks/results/geo_confidence_sweep_seed{7,11}{,_keyframes}.json,
+    # the same commands). With no threshold both modes reach nearly the same barriers (the rows
+    # at min_confidence 0: seed 7 151 / 148 of 217, seed 11 170 / 174 of 213): the barriers'
+    # recall is the detector's (README, Results).
     weights=dict(score=1.0, visibility=0.25, consistency=0.0),
     min_confidence=dict(road_beacon=0.35, barrier=0.29))
