@@ -1,8 +1,10 @@
 """The tracker's outputs on recorded runs stay bit-identical: deterministic drives of noisy,
 flickering and duplicated detections of both classes (with false positives), tracked with the
 default and the paper's settings, against tests/data/tracker_reference.json, which the
-tracker of commit b3a6d23 wrote (``python tests/tracking/test_tracker_reference.py --write`` rewrites
-it: only for an intended change of behaviour, said in the commit)."""
+tracker of commit b3a6d23 wrote and the default's 1.75 m barrier gate (2e64ea2) rewrote; with
+the 2 m gate before, the runs still equal the old file (``python
+tests/tracking/test_tracker_reference.py --write`` rewrites it: only for an intended change of
+behaviour, said in the commit)."""
 import json
 import sys
 from pathlib import Path
