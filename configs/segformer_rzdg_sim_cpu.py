@@ -6,8 +6,12 @@ _base_ = [
     './_base_/schedules/seg_adamw_poly_160k_segformer.py', './_base_/seg_runtime.py'
 ]
 
-# batches are padded to the training crop of the dataset base
-model = dict(data_preprocessor=dict(size={{_base_.crop_size}}))
+# batches are padded to the training crop of the dataset base; the loss keeps the hardest pixels
+# (mmseg's OHEM: predicted probability of the true class < 0.7, at least 25k per 256x512 crop,
+# cityscapes' 100k per 512x1024): background is ~98 % of the pixels and easy after a few hundred
+# steps, so the objects' pixels carry the loss instead of being outvoted (#21)
+model = dict(data_preprocessor=dict(size={{_base_.crop_size}}),
+             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
 # 1200 iterations (paper 160k), validation and a checkpoint every 400
 max_iters = 1200
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=400)

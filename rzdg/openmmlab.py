@@ -12,7 +12,8 @@ from rzdg.tracking.tracker import RZDGTracker
 compat.apply_all()
 
 # Each of these registers its classes when imported.
-from rzdg.datasets import rzdg_dataset, rzdg_seg_dataset, transforms  # noqa: E402,F401
+from rzdg.datasets import (rzdg_dataset, rzdg_seg_dataset, seg_transforms,  # noqa: E402,F401
+                           transforms)
 from rzdg.evaluation import geo_metric, rzdg_metric, seg_metric  # noqa: E402,F401
 from rzdg import engine, models  # noqa: E402,F401  (mmengine hooks, mmdet3d MODELS)
 

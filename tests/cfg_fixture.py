@@ -77,8 +77,8 @@ def shrink_for_cpu(cfg):
 
 
 AUGMENTATIONS = ('ObjectSample', 'RandomFlip3D', 'GlobalRotScaleTrans', 'RandomShiftScale',
-                 'RandomResize', 'RandomCrop', 'RandomFlip', 'PhotoMetricDistortion',
-                 'PointShuffle')
+                 'RandomResize', 'RandomCrop', 'ObjectCentredCrop', 'RandomFlip',
+                 'PhotoMetricDistortion', 'PointShuffle')
 
 
 def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: float = None):

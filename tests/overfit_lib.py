@@ -12,7 +12,9 @@ from cfg_fixture import overfit, shrink_images, shrink_lidar_grid
 # RZDG_OVERFIT_BREAK: train on labels with one convention broken (the evaluation keeps the true
 # ones); the overfit test of that model must then fail
 BREAKS = {'swap_lw': 'PointPillars, MVXNet: l and w of every LiDAR box swapped',
-          'smoke_depth': 'SMOKE: every camera box at 1.2 x its depth along its viewing ray'}
+          'smoke_depth': 'SMOKE: every camera box at 1.2 x its depth along its viewing ray',
+          'seg_zero_label': 'segmenters: training masks read with reduce_zero_label flipped on '
+                            '(background ignored, every class one lower)'}
 
 
 def overfit_break() -> str:
@@ -193,9 +195,10 @@ def seg_overfit_frames(root: Path, frames=('000012', '000013')) -> Path:
     return path
 
 
-def small_segmenter(scale=(640, 360)):
+def small_segmenter(scale=(640, 360), broken: str = ''):
     """Train and test at ``scale`` (the masks are scored at native size), batch 2 of the two
-    overfit frames, no padding to the recipe's crop."""
+    overfit frames, no padding to the recipe's crop; ``broken='seg_zero_label'`` trains on
+    masks read with ``reduce_zero_label`` (the evaluation keeps the true ones)."""
     def reduce(cfg):
         train = [dict(type='LoadImageFromFile'), dict(type='LoadAnnotations'),
                  dict(type='Resize', scale=scale, keep_ratio=True), dict(type='PackSegInputs')]
@@ -207,6 +210,8 @@ def small_segmenter(scale=(640, 360)):
             while 'dataset' in dataset:
                 dataset = dataset['dataset']
             dataset.update(ann_file='ImageSets/seg_overfit.txt', pipeline=pipeline)
+        if broken == 'seg_zero_label':
+            innermost(cfg.train_dataloader.dataset).reduce_zero_label = True
         cfg.train_dataloader.batch_size = 2
         cfg.model.data_preprocessor.size = None
         cfg.model.data_preprocessor.size_divisor = 32

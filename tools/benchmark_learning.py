@@ -27,6 +27,7 @@ from pathlib import Path
 
 from rzdg.benchmark import learning as lb
 from rzdg.benchmark import pictures, report
+from rzdg.benchmark.seg_analysis import seg_error_report
 from rzdg.utils.provenance import git_commit, machine_description
 from rzdg.utils.publish import publish_weights
 
@@ -184,6 +185,7 @@ def add_outcome(model: str, result: dict, curve, data: Path, config, ckpt, work:
         result.update(status='diverged', diverged=diverged)
     elif spec['kind'] == 'seg':
         pictures.plot_segmentation(data, config, ckpt, work / 'predictions.png', title)
+        result['seg_errors'] = seg_error_report(data, config, ckpt)
     else:
         result['geo'] = lb.geo_rows(data, preds, spec.get('geo_sweeps', False))
         result['geo_config'] = spec.get('geo_config', spec['config'])

@@ -6,7 +6,11 @@ from rzdg.benchmark import report
 from rzdg.geo.metrics import format_prf, prf_header
 
 NAMES = {'gt_boxes': 'GT boxes', 'smoke': 'SMOKE', 'pointpillars': 'PointPillars',
-         'mvxnet': 'MVXNet'}
+         'mvxnet': 'MVXNet', 'deeplabv3plus': 'DeepLabv3+', 'swin': 'Swin',
+         'segformer': 'SegFormer'}
+TABLE_III_HEADER = ('Table III, RZDG-Sim val (CPU run)', 'road beacon IoU / Acc',
+                    'barrier IoU / Acc', 'mIoU / mAcc', 'ms / frame',
+                    'paper: beacon, barrier IoU / Acc; mIoU / mAcc')
 TABLE_II_HEADER = ('Table II, RZDG-Sim val, AP@0.5 (AP40)', 'easy', 'moderate', 'hard',
                    'paper (sim, moderate)')
 TABLE_IV_HEADER = ('Table IV, RZDG-Sim val, geo P / R / F1 @ 1 m',
@@ -60,6 +64,31 @@ def table_ii(models: dict) -> str:
         status = models[model].get('status')
         out.append([f'{label} ({status})' if status else label, *cells, f'{paper:.2f}'])
     return markdown_table(TABLE_II_HEADER, out)
+
+
+def _pair(a, b) -> str:
+    return ' / '.join('-' if v is None else f'{v:.1f}' for v in (a, b))
+
+
+def table_iii(models: dict) -> str:
+    """Table III: per-class IoU / Acc, mIoU / mAcc and ms per frame of each segmenter of
+    learning.json's ``models``, with the paper's values."""
+    seg = [m for m in ('deeplabv3plus', 'swin', 'segformer') if m in models]
+    if not seg:
+        raise ValueError('no segmenter entry in the results')
+    out = []
+    for model in seg:
+        ours, paper = models[model], report.PAPER_SEG[model]
+        cells = [_pair(ours['per_class'][c]['IoU'], ours['per_class'][c]['Acc'])
+                 for c in report.CLASSES]
+        ms = ours.get('ms_per_frame')
+        paper_cells = '; '.join([', '.join(_pair(*paper[c]) for c in report.CLASSES),
+                                 _pair(paper['mIoU'], paper['mAcc'])])
+        label = f'{NAMES[model]} ({ours["iterations"]:,} iterations, ' \
+                f'{ours["train_minutes"]:.0f} min)'
+        out.append([label, *cells, _pair(ours.get('mIoU'), ours.get('mAcc')),
+                    '-' if ms is None else f'{ms:.0f}', paper_cells])
+    return markdown_table(TABLE_III_HEADER, out)
 
 
 def table_iv(models: dict) -> str:

@@ -232,3 +232,16 @@ def test_annotation_sweep_table_on_hand_made_json():
     assert rows[0].startswith('| label centre error per axis (`paper_real`, seeds 3001) |')
     assert rows[2:] == ['| 0 m | 0.995 | 0.831 |', '| 0.3 m | 0.900 | 0.750 |',
                         "| paper's real GT boxes (Table V) | .892 | .749 |"]
+
+
+def test_table_iii_on_a_hand_made_entry_gives_the_expected_row():
+    entry = dict(iterations=739, train_minutes=29.6, ms_per_frame=512.4, mIoU=60.25, mAcc=70.0,
+                 per_class={'road_beacon': {'IoU': 51.04, 'Acc': 66.66},
+                            'barrier': {'IoU': None, 'Acc': None},
+                            'background': {'IoU': 99.0, 'Acc': 99.5}})
+    table = readme_tables.table_iii({'segformer': entry, 'pointpillars': {}}).split('\n')
+    assert len(table) == 3
+    assert table[2] == ('| SegFormer (739 iterations, 30 min) | 51.0 / 66.7 | - / - | '
+                        '60.2 / 70.0 | 512 | 85.3 / 92.5, 77.7 / 85.6; 71.9 / 77.6 |')
+    with pytest.raises(ValueError, match='no segmenter'):
+        readme_tables.table_iii({'pointpillars': {}})
