@@ -209,12 +209,29 @@ def small_segmenter(scale=(640, 360), broken: str = ''):
             dataset = cfg[name].dataset
             while 'dataset' in dataset:
                 dataset = dataset['dataset']
-            dataset.update(ann_file='ImageSets/seg_overfit.txt', pipeline=pipeline)
+            dataset.update(ann_file='ImageSets/seg_overfit.txt', pipeline=pipeline,
+                           frame_stride=1)
         if broken == 'seg_zero_label':
             innermost(cfg.train_dataloader.dataset).reduce_zero_label = True
         cfg.train_dataloader.batch_size = 2
         cfg.model.data_preprocessor.size = None
         cfg.model.data_preprocessor.size_divisor = 32
+        return cfg
+    return reduce
+
+
+def small_deeplab(scale=(320, 180), broken: str = ''):
+    """``small_segmenter`` on a DeepLabv3+ whose dilated ResNet-50 (output stride 8) becomes a
+    dilated ResNet-18 with narrower ASPP / decoder / auxiliary heads: the same model type, heads
+    and loss at a fraction of a step's cost (the overfit tests conventions, not capacity)."""
+    segmenter = small_segmenter(scale, broken)
+
+    def reduce(cfg):
+        segmenter(cfg)
+        cfg.model.backbone.depth = 18
+        cfg.model.decode_head.update(in_channels=512, channels=64, c1_in_channels=64,
+                                     c1_channels=16)
+        cfg.model.auxiliary_head.update(in_channels=256, channels=32)
         return cfg
     return reduce
 

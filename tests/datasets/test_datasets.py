@@ -1,6 +1,7 @@
 """RZDG readers, tools/create_data.py infos and the mmdet3d / mmseg datasets on a tiny fixture."""
 import pickle
 import shutil
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -207,3 +208,21 @@ def test_rzdg_seg_dataset_with_mmseg_pipeline(sim_root):
     frame_id = R.read_imageset(sim_root / 'ImageSets' / 'seg_train.txt')[0]
     assert np.array_equal(seg[0], R.read_mask(sim_root / 'training' / 'mask_0' / f'{frame_id}.png'))
     assert set(np.unique(seg)) <= {0, 1, 2, 255}
+
+
+def test_seg_dataset_frame_stride_keeps_every_nth_frame(sim_root):
+    """The CPU recipes validate during training on every 4th val frame: the stride must keep
+    frames 0, n, 2n ... of the ImageSets list, in order, and reject a stride below 1."""
+    from mmengine.registry import DefaultScope
+    from mmseg.registry import DATASETS
+    import rzdg.openmmlab  # noqa: F401
+    cfg = dict(type='RZDGSegDataset', data_root=str(sim_root), ann_file='ImageSets/seg_train.txt',
+               data_prefix=dict(img_path='training/image_0', seg_map_path='training/mask_0'),
+               pipeline=[])
+    frame_ids = R.read_imageset(sim_root / 'ImageSets' / 'seg_train.txt')
+    with DefaultScope.overwrite_default_scope('mmseg'):
+        strided = DATASETS.build(dict(cfg, frame_stride=2))
+        with pytest.raises(ValueError, match='frame_stride'):
+            DATASETS.build(dict(cfg, frame_stride=0))
+    kept = [Path(info['img_path']).stem for info in strided.load_data_list()]
+    assert kept == frame_ids[::2] and len(strided) == len(frame_ids[::2])
