@@ -9,12 +9,13 @@ _base_ = [
 # batches are padded to the training crop of the dataset base; the loss keeps the hardest pixels
 # (mmseg's OHEM: predicted probability of the true class < 0.7, at least 25k per 256x512 crop,
 # cityscapes' 100k per 512x1024): background is ~98 % of the pixels and easy after a few hundred
-# steps, so the objects' pixels carry the loss instead of being outvoted (#21). Barrier pixels
-# weigh 3x: with OHEM alone, tuning seed 7 at 400 iterations found barriers precisely but few
-# (IoU 13.0 at pixel accuracy 13.7 %: under-predicted), beacons at 50.1 / 61.2 %
+# steps, so the objects' pixels carry the loss instead of being outvoted (#21). Tuning seed 7 at
+# 400 iterations: IoU / pixel accuracy beacon 50.1 / 61.2, barrier 13.0 / 13.7 (under-predicted);
+# barrier pixels weighted 3x on top over-predicted them (5.4 / 38.7, beacon 33.5 / 37.1, on every
+# 4th val frame): no
+# class weights
 model = dict(data_preprocessor=dict(size={{_base_.crop_size}}),
-             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000),
-                              loss_decode=dict(class_weight=[1.0, 1.0, 3.0])))
+             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
 # 1200 iterations (paper 160k), validation and a checkpoint every 400
 max_iters = 1200
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=400)

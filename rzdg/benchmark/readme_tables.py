@@ -91,6 +91,43 @@ def table_iii(models: dict) -> str:
     return markdown_table(TABLE_III_HEADER, out)
 
 
+def seg_errors_table(models: dict) -> str:
+    """Where each segmenter of learning.json's ``models`` fails (its ``seg_errors``): per object
+    class, the share of its pixels predicted as each class, then its pixel accuracy by the
+    object's camera depth (accuracy % and the bin's share of the class's pixels)."""
+    seg = [m for m in ('deeplabv3plus', 'swin', 'segformer') if 'seg_errors' in models.get(m, {})]
+    if not seg:
+        raise ValueError('no segmenter with seg_errors in the results')
+    bins = sorted({b for m in seg for per in models[m]['seg_errors']['acc_by_depth'].values()
+                   for b in per}, key=_depth_key)
+    header = ('pixels of (val)', 'predicted as background / beacon / barrier (%)',
+              *(f'acc {b}' for b in bins))
+    out = []
+    for model in seg:
+        errors = models[model]['seg_errors']
+        for cls in report.CLASSES:
+            shares = errors['confusion'][cls]['predicted_pct']
+            by_depth = errors['acc_by_depth'].get(cls, {})
+            total = sum(v['pixels'] for v in by_depth.values()) or 1
+            cells = [' / '.join(_pct(shares[c]) for c in errors['classes'])]
+            for b in bins:
+                v = by_depth.get(b)
+                cells.append('' if v is None else
+                             f"{_pct(v['acc_pct'])} ({100 * v['pixels'] / total:.0f} %)")
+            out.append([_label(model, cls.replace('_', ' '), len(seg) > 1), *cells])
+    return markdown_table(header, out)
+
+
+def _pct(value) -> str:
+    return '-' if value is None else f'{value:.1f}'
+
+
+def _depth_key(label: str) -> float:
+    """'0-10 m' -> 0, '>= 60 m' -> 60, 'unboxed' last."""
+    head = label.split()[0] if not label.startswith('>=') else label.split()[1]
+    return float('inf') if label == 'unboxed' else float(head.split('-')[0])
+
+
 def table_iv(models: dict) -> str:
     """Table IV: geo P / R / F1 at 1 m of the default pipeline, LF and WA for the GT boxes and
     each detector (its default F1 in bold), the paper's LF / WA F1, then per class rows."""

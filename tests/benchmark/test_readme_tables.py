@@ -245,3 +245,24 @@ def test_table_iii_on_a_hand_made_entry_gives_the_expected_row():
                         '60.2 / 70.0 | 512 | 85.3 / 92.5, 77.7 / 85.6; 71.9 / 77.6 |')
     with pytest.raises(ValueError, match='no segmenter'):
         readme_tables.table_iii({'pointpillars': {}})
+
+
+def test_seg_errors_table_on_a_hand_made_report_gives_the_expected_rows():
+    """Shares and per-depth accuracy are printed as stored, bins ordered by depth (the report's
+    '>= 60 m' after '10-20 m', 'unboxed' last), each with its share of the class's pixels."""
+    errors = dict(classes=['background', 'road_beacon', 'barrier'], confusion={
+        'road_beacon': dict(pixels=100, predicted_pct={'background': 40.0, 'road_beacon': 55.0,
+                                                       'barrier': 5.0}),
+        'barrier': dict(pixels=300, predicted_pct={'background': 80.0, 'road_beacon': 0.0,
+                                                   'barrier': 20.0})},
+        acc_by_depth={'road_beacon': {'0-10 m': dict(pixels=75, acc_pct=60.0),
+                                      '10-20 m': dict(pixels=25, acc_pct=40.0)},
+                      'barrier': {'>= 60 m': dict(pixels=30, acc_pct=None),
+                                  '0-10 m': dict(pixels=270, acc_pct=22.2)}})
+    table = readme_tables.seg_errors_table({'segformer': dict(seg_errors=errors),
+                                            'swin': {}}).split('\n')
+    assert table[0].endswith('| acc 0-10 m | acc 10-20 m | acc >= 60 m |')
+    assert table[2] == '| road beacon | 40.0 / 55.0 / 5.0 | 60.0 (75 %) | 40.0 (25 %) | |'
+    assert table[3] == '| barrier | 80.0 / 0.0 / 20.0 | 22.2 (90 %) | | - (10 %) |'
+    with pytest.raises(ValueError, match='no segmenter'):
+        readme_tables.seg_errors_table({'swin': {}})
