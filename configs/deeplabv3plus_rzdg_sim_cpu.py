@@ -6,8 +6,11 @@ _base_ = [
     './_base_/schedules/seg_sgd_poly_80k.py', './_base_/seg_runtime.py'
 ]
 
-# batches are padded to the training crop of the dataset base
-model = dict(data_preprocessor=dict(size={{_base_.crop_size}}))
+# batches are padded to the training crop of the dataset base; the loss keeps the hardest pixels
+# with SegFormer's CPU recipe's OHEM sampler (chosen there on tuning seed 7; mmseg ships the same
+# for DeepLabv3+ on cityscapes), so background, ~98 % of the pixels, does not outvote the objects
+model = dict(data_preprocessor=dict(size={{_base_.crop_size}}),
+             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
 # 600 iterations (paper 80k), validation and a checkpoint every 200
 max_iters = 600
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=200)

@@ -6,8 +6,11 @@ _base_ = [
     './_base_/schedules/seg_adamw_poly_160k_swin.py', './_base_/seg_runtime.py'
 ]
 
-# batches are padded to the training crop of the dataset base
-model = dict(data_preprocessor=dict(size={{_base_.crop_size}}))
+# batches are padded to the training crop of the dataset base; the loss keeps the hardest pixels
+# with SegFormer's CPU recipe's OHEM sampler (chosen there on tuning seed 7), so background, ~98 %
+# of the pixels, does not outvote the objects
+model = dict(data_preprocessor=dict(size={{_base_.crop_size}}),
+             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
 # 400 iterations (paper 160k), validation and a checkpoint every 200
 max_iters = 400
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=200)
