@@ -8,17 +8,23 @@ _base_ = [
 
 # batches are padded to the training crop of the dataset base; the loss keeps the hardest pixels
 # with SegFormer's CPU recipe's OHEM sampler (chosen there on tuning seed 7; mmseg ships the same
-# for DeepLabv3+ on cityscapes), so background, ~98 % of the pixels, does not outvote the objects
+# for DeepLabv3+ on cityscapes), so background, ~98 % of the pixels, does not outvote the objects.
+# Output stride 16 (DeepLabv3+'s training setting; ASPP rates 6 / 12 / 18) instead of mmseg's 8:
+# an output-stride-8 step cost 10.9 s at batch 4 here (SegFormer-B0 0.86 s), so 45 min would buy
+# ~220 iterations
 model = dict(data_preprocessor=dict(size={{_base_.crop_size}}),
-             decode_head=dict(sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
-# 600 iterations (paper 80k), validation and a checkpoint every 200
-max_iters = 600
+             backbone=dict(strides=(1, 2, 2, 1), dilations=(1, 1, 1, 2)),
+             decode_head=dict(dilations=(1, 6, 12, 18),
+                              sampler=dict(type='OHEMPixelSampler', thresh=0.7, min_kept=25000)))
+# 800 iterations (paper 80k) that TrainBudgetHook fits to the 45-min budget (3.75 s per step at
+# batch 4 on the machine of 2026-12-24), validation and a checkpoint every 200
+max_iters = 800
 train_cfg = dict(_delete_=True, type='IterBasedTrainLoop', max_iters=max_iters, val_interval=200)
 default_hooks = dict(
     logger=dict(type='LoggerHook', interval=20, log_metric_by_epoch=False),
     checkpoint=dict(type='CheckpointHook', by_epoch=False, interval=200, max_keep_ckpts=1,
                     save_last=True))
-# a dilated R50 step is ~4x SegFormer-B0's on CPU: 600 iterations, warm-up 50, poly 0.9
+# warm-up 50, poly 0.9
 param_scheduler = [
     dict(type='LinearLR', start_factor=1e-3, by_epoch=False, begin=0, end=50),
     dict(type='PolyLR', eta_min=1e-4, power=0.9, by_epoch=False, begin=50, end=max_iters),
