@@ -16,7 +16,7 @@ def check_memory(cfg, config_path, measured_config: bool = True, progress=print)
     :class:`~rzdg.utils.step_cost.StepMeasurementError` when measuring failed.
 
     ``measured_config``: ``cfg`` is the file as written, so its step cost may come from
-    ``cpu_step.json``; otherwise (overrides applied) one step at batch 1 is measured in a child
+    ``cpu_step.json``; otherwise (overrides applied) one step at batch 2 is measured in a child
     process, announced through ``progress``. See :mod:`rzdg.utils.memory_check`."""
     import torch
 
@@ -25,6 +25,7 @@ def check_memory(cfg, config_path, measured_config: bool = True, progress=print)
         return None
     cost = memory_check.cost_from_step_file(config_path) if measured_config else None
     if cost is None:
-        progress('memory check: measuring one training step at batch 1 in a child process')
+        batch = min(2, int(cfg.train_dataloader.batch_size))
+        progress(f'memory check: measuring one training step at batch {batch} in a child process')
         cost = memory_check.measure_step_cost(cfg)
     return memory_check.check_memory(cfg, config_path, cost, memory_check.available_memory_gib())

@@ -125,25 +125,50 @@ def plot_image_boxes(root: Path, pred_dir: Path, path: Path, title: str, count: 
     _save(fig, path)
 
 
+def seg_picture_frames(data: RZDGRoot, frames: list, count: int) -> list:
+    """The ``count`` frames of ``frames`` with the most object pixels, at most one per scene
+    (the first val frames are often a scene's empty start, their objects a few pixels)."""
+    pixels = {f: int(np.count_nonzero((m := data.mask(f)) != 0) - np.count_nonzero(m == 255))
+              for f in frames}
+    chosen, scenes = [], set()
+    for frame_id in sorted(frames, key=lambda f: -pixels[f]):
+        scene = data.scene_of(frame_id) or frame_id
+        if scene not in scenes and pixels[frame_id] > 0:
+            chosen.append(frame_id)
+            scenes.add(scene)
+        if len(chosen) == count:
+            break
+    return sorted(chosen)
+
+
+def _blend(image: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """The class colours over the image where ``mask`` is an object, half transparent."""
+    out = image.astype(np.float32)
+    objects = (mask != 0) & (mask != 255)
+    out[objects] = 0.4 * out[objects] + 0.6 * SEG_COLOURS[mask[objects]]
+    return out.astype(np.uint8)
+
+
 def plot_segmentation(root: Path, config: Path, ckpt: Path, path: Path, title: str,
                       count: int = 3):
-    """Image, ground-truth mask and predicted mask of a few val frames (mmseg inference)."""
+    """Image, ground-truth mask and predicted mask (blended over the image) of the val frames
+    with the most object pixels (mmseg inference)."""
     from mmseg.apis import inference_model, init_model
     plt = _plt()
     data = RZDGRoot(root)
-    frames = [f for f in (Path(root) / 'ImageSets' / 'seg_val.txt').read_text().split()][:count]
+    frames = seg_picture_frames(
+        data, (Path(root) / 'ImageSets' / 'seg_val.txt').read_text().split(), count)
     model = init_model(str(config), str(ckpt), device='cpu')
     fig, axes = plt.subplots(len(frames), 3, figsize=(15, 2.9 * len(frames)), squeeze=False)
     for row, frame_id in zip(axes, frames):
         image = data.image(frame_id)
         pred = inference_model(model, str(data.path(frame_id, 'image_0')))
         pred_mask = pred.pred_sem_seg.data[0].cpu().numpy()
-        gt = data.mask(frame_id)
         row[0].imshow(image)   # RGB
-        row[1].imshow(SEG_COLOURS[np.where(gt == 255, 0, gt)])
-        row[2].imshow(SEG_COLOURS[pred_mask])
+        row[1].imshow(_blend(image, data.mask(frame_id)))
+        row[2].imshow(_blend(image, pred_mask))
         for ax, name in zip(row, ('image', 'ground truth', 'prediction')):
             ax.set_axis_off()
             ax.set_title(f'{frame_id} {name}', fontsize=8)
-    fig.suptitle(title)
+    fig.suptitle(f'{title} (beacon orange, barrier red)')
     _save(fig, path)

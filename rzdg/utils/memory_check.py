@@ -4,10 +4,10 @@ would need more memory than the machine has available: the kernel's OOM killer w
 
 The cost of a step is a line in the batch size. It comes from ``benchmarks/results/cpu_step.json``
 when that file has the config (the line through its measured batch sizes), else from the first
-step at batch 1 measured in a child process (:mod:`rzdg.utils.step_cost`): the resident memory
-before the first batch (interpreter, model, optimizer, dataset) is the batch-independent part,
-the step's peak above it the cost of one sample; time per iteration is proportional to the
-batch. Only the main process is counted: loader workers come on top.
+step at batch 2 (1 if the config trains at 1) measured in a child process
+(:mod:`rzdg.utils.step_cost`): the resident memory before the first batch (interpreter,
+model, optimizer, dataset) is the batch-independent part, the step's peak above it the cost of
+the batch's samples; time per iteration is proportional to the batch. Only the main process is counted: loader workers come on top.
 """
 from __future__ import annotations
 
@@ -93,10 +93,13 @@ def cost_from_measurement(row: dict) -> StepCost:
 
 
 def measure_step_cost(cfg) -> StepCost:
-    """Measure the first training step of ``cfg`` at batch 1 in a child process (no warm-up:
-    its time includes one-time set-up, an upper bound that keeps the check short)."""
+    """Measure the first training step of ``cfg`` at batch 2 (1 if the config's is 1) in a
+    child process (no warm-up: its time includes one-time set-up, an upper bound that keeps the
+    check short). Not batch 1: batch norm on a 1 x 1 map, as in DeepLabv3+'s ASPP image
+    pooling, cannot train on one sample."""
     from rzdg.utils.step_cost import measure_in_child
-    return cost_from_measurement(measure_in_child(cfg, batch=1, iters=1, warmup=False))
+    batch = min(2, int(cfg.train_dataloader.batch_size))
+    return cost_from_measurement(measure_in_child(cfg, batch=batch, iters=1, warmup=False))
 
 
 def check_memory(cfg, config_path, cost: StepCost, available_gib: float) -> str:

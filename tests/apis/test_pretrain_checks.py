@@ -214,13 +214,13 @@ def test_train_uses_cpu_step_json_when_it_has_the_config(tmp_path, monkeypatch):
 
 
 def test_one_measured_step_of_a_small_config_fits_a_large_but_not_a_tiny_memory(sim_root):
-    """The one real measurement of the suite: a batch-1 step of the CPU PointPillars on the
+    """The one real measurement of the suite: a batch-2 step of the CPU PointPillars on the
     fixture's grid, in a child process."""
     from cfg_fixture import retarget, shrink_lidar_grid
     from rzdg.apis import build_train_config
     config = 'configs/pointpillars_rzdg_sim_cpu.py'
     cfg = shrink_lidar_grid(retarget(build_train_config(config), str(sim_root)))
-    cfg.train_dataloader.num_workers = 2
+    cfg.train_dataloader.update(num_workers=2, batch_size=2)
     before = cfg.to_dict()
     cost = memory_check.measure_step_cost(cfg)
     assert cfg.to_dict() == before          # the child's changes (work dir, workers) stay there
@@ -229,7 +229,7 @@ def test_one_measured_step_of_a_small_config_fits_a_large_but_not_a_tiny_memory(
     with pytest.raises(MemoryCheckError, match='Not even batch 1 fits'):
         check_memory(cfg, config, cost, available_gib=0.1)
     fits = check_memory(cfg, config, cost, available_gib=1000.0)
-    assert 'the first step at batch 1 measured in a child process' in fits
+    assert 'the first step at batch 2 measured in a child process' in fits
     assert 'Expected time: at most' in fits      # the first step pays one-time set-up
 
 
@@ -240,6 +240,6 @@ def test_a_failing_measurement_names_the_exit_and_the_child_s_error(tmp_path):
                              data_root=tmp_path)          # no info files there
     with pytest.raises(StepMeasurementError) as exc:
         memory_check.measure_step_cost(cfg)
-    assert 'measuring a training step at batch 1 failed (exit 1' in str(exc.value)
+    assert 'measuring a training step at batch 2 failed (exit 1' in str(exc.value)
     text = str(exc.value)
     assert 'No such file or directory' in text and 'rzdg_dbinfos_train.pkl' in text

@@ -300,3 +300,20 @@ def test_merge_geo_replaces_only_the_geo_rows(tmp_path):
                      'run': {'seed': 1}, 'geo_run': {'commit': 'abc'}}
     with pytest.raises(KeyError, match='no smoke entry'):
         lb.merge_geo(path, 'smoke', {}, {})
+
+
+def test_seg_picture_frames_are_each_scenes_most_object_filled(road_drive):
+    from PIL import Image
+    from rzdg.benchmark.pictures import seg_picture_frames
+    from rzdg.format import RZDGRoot
+    data = RZDGRoot(road_drive)
+    masks = sorted((road_drive / 'training' / 'mask_0').glob('*.png'))
+    frames = [p.stem for p in masks]
+    pixels = {p.stem: int(np.isin(np.asarray(Image.open(p)), (1, 2)).sum()) for p in masks}
+    best = {}
+    for f in frames:
+        scene = data.scene_of(f)
+        if pixels[f] > pixels.get(best.get(scene), -1):
+            best[scene] = f
+    top_two = sorted(sorted(best.values(), key=lambda f: -pixels[f])[:2])
+    assert len(set(best)) == 3 and seg_picture_frames(data, frames, 2) == top_two
