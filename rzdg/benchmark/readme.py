@@ -19,6 +19,9 @@ def _demo_table(record: dict) -> str:
 # block name -> (JSON under --results, renderer of its parsed content)
 BLOCKS = {
     'learning-table-ii': ('learning.json', lambda d: readme_tables.table_ii(d['models'])),
+    'learning-table-iii': ('learning.json', lambda d: readme_tables.table_iii(d['models'])),
+    'learning-seg-errors': ('learning.json',
+                            lambda d: readme_tables.seg_errors_table(d['models'])),
     'learning-table-iv': ('learning.json', lambda d: readme_tables.table_iv(d['models'])),
     'demo-table': ('demo.json', _demo_table),
     'geo-suite-table': ('geo.json', readme_tables.geo_suite_table),
