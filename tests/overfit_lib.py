@@ -221,9 +221,10 @@ def small_segmenter(scale=(640, 360), broken: str = ''):
 
 
 def small_deeplab(scale=(320, 180), broken: str = ''):
-    """``small_segmenter`` on a DeepLabv3+ whose dilated ResNet-50 (output stride 8) becomes a
-    dilated ResNet-18 with narrower ASPP / decoder / auxiliary heads: the same model type, heads
-    and loss at a fraction of a step's cost (the overfit tests conventions, not capacity)."""
+    """``small_segmenter`` on a DeepLabv3+ whose dilated ResNet-50 becomes a ResNet-18 with the
+    recipe's output stride 16 and narrower ASPP / decoder / auxiliary heads: the same model type,
+    heads and OHEM loss at a fraction of a step's cost (the overfit tests conventions, not
+    capacity)."""
     segmenter = small_segmenter(scale, broken)
 
     def reduce(cfg):
