@@ -13,7 +13,8 @@ MAX_JOBS ?= 2
 .PHONY: setup test demo learn clean-venv
 
 # `make setup RECORD=1` / `make test RECORD=1` also write their wall time into $(RECORD_JSON)
-# (rzdg/utils/suite_record.py; the README's "make test" block is rendered from it)
+# (rzdg/utils/suite_record.py; the README's "make test" block is rendered from it: setup
+# re-renders it, so the suite's README check that follows sees the new setup time)
 RECORD ?=
 RECORD_JSON := benchmarks/results/suite_times.json
 
@@ -39,7 +40,7 @@ $(STAMP): $(REQS)
 	touch $(STAMP)
 	@if [ -n "$(RECORD)" ]; then \
 		$(PY) -m rzdg.utils.suite_record --out $(RECORD_JSON) --key make_setup \
-			--since $$(cat .rzdg-setup-start); fi
+			--since $$(cat .rzdg-setup-start) && $(PY) tools/render_readme.py; fi
 	@rm -f .rzdg-setup-start
 
 # two pytest-xdist workers, one file each at a time (module fixtures are built once per file),
