@@ -1,11 +1,13 @@
-"""One overfit run outside the suite, to tune tests/overfit/test_overfit_smoke.py or
-tests/overfit/test_overfit_mvxnet.py: the reduced SMOKE (overfit_lib.small_smoke) or MVXNet
-(overfit_lib.small_mvxnet) on the overfit fixture, its matched shares and APs as JSON.
+"""One overfit run outside the suite, to tune tests/overfit/test_overfit_smoke.py, an MVXNet or a
+DeepLabv3+ overfit: the reduced SMOKE (overfit_lib.small_smoke), MVXNet (small_mvxnet) or
+DeepLabv3+ (small_deeplab) on the overfit fixture, its matched shares and APs (IoUs) as JSON.
 
     python tests/overfit/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
         --batch 2 --json OUT.json
     python tests/overfit/overfit_trial.py --model mvxnet --fixture DIR --iters 500 --lr 3e-3 \
         --scale 320 180 --json OUT.json
+    python tests/overfit/overfit_trial.py --model deeplabv3plus --fixture DIR --iters 600 \
+        --lr 0.2 --json OUT.json
 
 ``--fixture`` is an overfit fixture (overfit_lib.overfit_fixture; written there if missing).
 """
@@ -20,7 +22,7 @@ sys.path[:0] = [str(REPO), str(REPO / 'tests')]
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    p.add_argument('--model', choices=('smoke', 'mvxnet'), default='smoke')
+    p.add_argument('--model', choices=('smoke', 'mvxnet', 'deeplabv3plus'), default='smoke')
     p.add_argument('--fixture', type=Path, required=True)
     p.add_argument('--work-dir', type=Path, help='default work_dirs/overfit_<model>')
     p.add_argument('--iters', type=int, default=500)
@@ -36,13 +38,28 @@ def main(argv=None) -> int:
     torch.set_num_threads(1)                  # as one pytest-xdist worker
     import rzdg.openmmlab  # noqa: F401
     from overfit_lib import (detections_per_gt, matched_share, overfit_fixture, run_overfit,
-                             small_mvxnet, small_smoke)
+                             seg_overfit_frames, small_deeplab, small_mvxnet, small_smoke)
     from rzdg.utils.io import atomic_dump_json
     from rzdg.utils.provenance import git_commit, machine_description
     if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
         overfit_fixture(args.fixture)
     command = 'python tests/overfit/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None else argv)
     work_root = args.work_dir or REPO / 'work_dirs' / f'overfit_{args.model}'
+    if args.model == 'deeplabv3plus':
+        # test_overfit_seg.py's schedule: constant lr, 10x lower for the last quarter
+        seg_overfit_frames(args.fixture)
+        name = f'deeplabv3plus_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
+        work = work_root / name
+        metrics = run_overfit('configs/deeplabv3plus_rzdg_sim_cpu.py', args.fixture, work,
+                              iterations=args.iters, lr=args.lr, decay_at=0.75,
+                              reduce=small_deeplab(tuple(args.scale)))
+        report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
+                      fixture_seed=0, model='deeplabv3plus', iters=args.iters, lr=args.lr,
+                      scale=list(args.scale), train_s=metrics['train_s'],
+                      iou={k: v for k, v in metrics.items() if k.startswith('IoU.')})
+        atomic_dump_json(args.json, report)
+        print(json.dumps(report, indent=1))
+        return 0
     if args.model == 'mvxnet':
         name = f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
         work = work_root / name
