@@ -18,6 +18,7 @@ pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"`
 # The reduced DeepLabv3+ (ResNet-18, output stride 16, OHEM), one thread, 2026-12-24: the rate is
 # the lever (SGD, IoU beacon / barrier at 600 iterations: lr 1e-2 0.0 / 53.7, 0.1 74.5 / 80.0,
 # 0.4 81.2 / 85.7, 0.8 91.0 / 89.7; 1,000 at 0.1 72.4 / 80.2); 400 at 0.8: 90.6 / 88.3 in 154 s.
+# Its seg_zero_label break, checked by hand (600 iterations at 0.8): IoU 0.0 / 0.0, mIoU 7.5.
 @pytest.mark.parametrize('model,reducer,iters,lr', [
     ('segformer', small_segmenter, 200, 6e-4),
     ('deeplabv3plus', small_deeplab, 400, 0.8),
