@@ -25,7 +25,7 @@ def check_memory(cfg, config_path, measured_config: bool = True, progress=print)
         return None
     cost = memory_check.cost_from_step_file(config_path) if measured_config else None
     if cost is None:
-        batch = min(2, int(cfg.train_dataloader.batch_size))
-        progress(f'memory check: measuring one training step at batch {batch} in a child process')
+        progress('memory check: measuring one training step at batch '
+                 f'{memory_check.measured_batch(cfg)} in a child process')
         cost = memory_check.measure_step_cost(cfg)
     return memory_check.check_memory(cfg, config_path, cost, memory_check.available_memory_gib())

@@ -7,7 +7,8 @@ when that file has the config (the line through its measured batch sizes), else 
 step at batch 2 (1 if the config trains at 1) measured in a child process
 (:mod:`rzdg.utils.step_cost`): the resident memory before the first batch (interpreter,
 model, optimizer, dataset) is the batch-independent part, the step's peak above it the cost of
-the batch's samples; time per iteration is proportional to the batch. Only the main process is counted: loader workers come on top.
+the batch's samples; time per iteration is proportional to the batch. Only the main process is
+counted: loader workers come on top.
 """
 from __future__ import annotations
 
@@ -92,14 +93,19 @@ def cost_from_measurement(row: dict) -> StepCost:
                     f'{per_sample_gib:.2f} GiB per sample', time_is_upper_bound=first_step)
 
 
+def measured_batch(cfg) -> int:
+    """The batch :func:`measure_step_cost` measures: 2, or 1 if the config trains at 1."""
+    return min(2, int(cfg.train_dataloader.batch_size))
+
+
 def measure_step_cost(cfg) -> StepCost:
     """Measure the first training step of ``cfg`` at batch 2 (1 if the config's is 1) in a
     child process (no warm-up: its time includes one-time set-up, an upper bound that keeps the
     check short). Not batch 1: batch norm on a 1 x 1 map, as in DeepLabv3+'s ASPP image
     pooling, cannot train on one sample."""
     from rzdg.utils.step_cost import measure_in_child
-    batch = min(2, int(cfg.train_dataloader.batch_size))
-    return cost_from_measurement(measure_in_child(cfg, batch=batch, iters=1, warmup=False))
+    return cost_from_measurement(measure_in_child(cfg, batch=measured_batch(cfg), iters=1,
+                                                  warmup=False))
 
 
 def check_memory(cfg, config_path, cost: StepCost, available_gib: float) -> str:
