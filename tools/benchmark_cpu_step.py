@@ -2,7 +2,7 @@
 resident memory at a few batch sizes, written to benchmarks/results/cpu_step.json.
 
     python tools/benchmark_cpu_step.py configs/pointpillars_rzdg_sim.py --data-root DIR \
-        [--batches 1 2] [--iters 3] [--out benchmarks/results/cpu_step.json]
+        [--batches 1 2] [--iters 3] [--by-module] [--out benchmarks/results/cpu_step.json]
 
 tools/train.py reads the file to warn, before a GPU-sized config starts on a machine without
 CUDA, how much memory and time per iteration its batch would need here, and its memory check
@@ -27,6 +27,8 @@ def parse_args(argv=None):
     p.add_argument('--data-root', required=True)
     p.add_argument('--batches', nargs='+', type=int, default=[1, 2])
     p.add_argument('--iters', type=int, default=3, help='iterations per batch size (+1 warm-up)')
+    p.add_argument('--by-module', action='store_true',
+                   help="also time each top-level submodule's forward (where a step goes)")
     p.add_argument('--out', type=Path, default=DEFAULT_OUT)
     return p.parse_args(argv)
 
@@ -40,7 +42,8 @@ def main(argv=None):
     rows = []
     for batch in args.batches:
         try:
-            rows.append(measure_in_child(cfg, batch, args.iters, work_dir))
+            rows.append(measure_in_child(cfg, batch, args.iters, work_dir,
+                                         by_module=args.by_module))
         except StepMeasurementError as err:
             raise SystemExit(f'batch {batch}: {err}') from None
         print(rows[-1], flush=True)

@@ -4,5 +4,6 @@ _base_ = ['mmseg::_base_/default_runtime.py']
 
 default_scope = 'mmseg'
 custom_imports = dict(imports=['rzdg.openmmlab'], allow_failed_imports=False)
-# model time per frame in every test (message hub scalar `test/inference_ms_per_frame`)
-custom_hooks = [dict(type='InferenceTimeHook')]
+# model time per frame in every test (message hub scalar `test/inference_ms_per_frame`); before
+# training, a refusal of norm layers frozen at scale 0 (rzdg/engine/frozen_norm_check.py)
+custom_hooks = [dict(type='InferenceTimeHook'), dict(type='FrozenNormCheckHook')]

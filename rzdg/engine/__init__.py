@@ -1,8 +1,9 @@
 """Hooks shared by the detectors and segmenters (mmengine registry)."""
 from rzdg.engine.finite_step import FiniteOptimWrapper, FiniteStepHook
+from rzdg.engine.frozen_norm_check import FrozenNormCheckHook
 from rzdg.engine.geo_output_hook import GeoOutputHook
 from rzdg.engine.inference_time_hook import InferenceTimeHook
 from rzdg.engine.train_budget_hook import TrainBudgetHook
 
-__all__ = ['FiniteOptimWrapper', 'FiniteStepHook', 'GeoOutputHook', 'InferenceTimeHook',
-           'TrainBudgetHook']
+__all__ = ['FiniteOptimWrapper', 'FiniteStepHook', 'FrozenNormCheckHook', 'GeoOutputHook',
+           'InferenceTimeHook', 'TrainBudgetHook']

@@ -31,11 +31,44 @@ def _rss_gib() -> float:
         return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 20
 
 
-def measure_train_step(cfg, batch: int, iters: int, warmup: bool = True) -> dict:
+class _ForwardTimer:
+    """Wall time of the forward passes of a model's top-level submodules (the data
+    preprocessor, backbones, necks, heads), summed while ``active``: where a step's time goes."""
+
+    def __init__(self, model):
+        self.active = False
+        self.seconds = {}
+        self._started = {}
+        self._handles = []
+        for name, module in model.named_children():
+            self._handles.append(module.register_forward_pre_hook(self._pre(name)))
+            self._handles.append(module.register_forward_hook(self._post(name)))
+
+    def _pre(self, name):
+        def hook(module, args):
+            self._started[name] = time.perf_counter()
+        return hook
+
+    def _post(self, name):
+        def hook(module, args, output):
+            if self.active and name in self._started:
+                spent = time.perf_counter() - self._started.pop(name)
+                self.seconds[name] = self.seconds.get(name, 0.0) + spent
+        return hook
+
+    def remove(self) -> None:
+        for handle in self._handles:
+            handle.remove()
+
+
+def measure_train_step(cfg, batch: int, iters: int, warmup: bool = True,
+                       by_module: bool = False) -> dict:
     """In this process: build the runner of ``cfg``, run an untimed warm-up step (if
     ``warmup``) and ``iters`` timed steps at ``batch`` (no loader workers). ``base_rss_gib`` is
     the resident memory before the first batch (interpreter, model, optimizer, dataset),
-    ``peak_rss_gib`` the process's peak."""
+    ``peak_rss_gib`` the process's peak. ``by_module`` adds ``forward_s_by_module``: seconds
+    per step in each top-level submodule's ``forward``; ``rest_s`` is the remainder of a step
+    (losses and target assignment outside a ``forward``, backward, optimizer update)."""
     from mmengine.runner import Runner
     if iters < 1:
         raise ValueError('iters must be >= 1')
@@ -48,20 +81,30 @@ def measure_train_step(cfg, batch: int, iters: int, warmup: bool = True) -> dict
     wrapper = runner.build_optim_wrapper(cfg.optim_wrapper)
     model = runner.model
     model.train()
+    timer = _ForwardTimer(model) if by_module else None
     base_gib = _rss_gib()
     times = []
     for i in range(iters + int(warmup)):
         data = next(loader)
+        if timer is not None:
+            timer.active = bool(i or not warmup)
         start = time.perf_counter()
         model.train_step(data, optim_wrapper=wrapper)
         if i or not warmup:
             times.append(time.perf_counter() - start)
     peak_gib = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 2 ** 20
-    return {'batch': batch, 's_per_iter': sum(times) / len(times), 'peak_rss_gib': peak_gib,
-            'base_rss_gib': base_gib, 'warmup_steps': int(warmup)}
+    s_per_iter = sum(times) / len(times)
+    row = {'batch': batch, 's_per_iter': s_per_iter, 'peak_rss_gib': peak_gib,
+           'base_rss_gib': base_gib, 'warmup_steps': int(warmup)}
+    if timer is not None:
+        timer.remove()
+        row['forward_s_by_module'] = {name: spent / len(times)
+                                      for name, spent in sorted(timer.seconds.items())}
+        row['rest_s'] = s_per_iter - sum(row['forward_s_by_module'].values())
+    return row
 
 
-def _child(cfg, batch: int, iters: int, warmup: bool, work_dir: str, sender):
+def _child(cfg, batch: int, iters: int, warmup: bool, by_module: bool, work_dir: str, sender):
     """Forked child: the runner in ``work_dir``, mmengine's logs to ``child.log`` in it, the
     measured row (or a traceback) sent back. Changes to ``cfg`` stay in this process."""
     log = os.open(Path(work_dir) / 'child.log', os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o644)
@@ -69,13 +112,14 @@ def _child(cfg, batch: int, iters: int, warmup: bool, work_dir: str, sender):
         os.dup2(log, fd)
     cfg.work_dir = work_dir
     try:
-        sender.send(measure_train_step(cfg, batch, iters, warmup))
+        sender.send(measure_train_step(cfg, batch, iters, warmup, by_module))
     except BaseException:
         sender.send(traceback.format_exc())
         raise
 
 
-def measure_in_child(cfg, batch: int, iters: int, work_dir=None, warmup: bool = True) -> dict:
+def measure_in_child(cfg, batch: int, iters: int, work_dir=None, warmup: bool = True,
+                     by_module: bool = False) -> dict:
     """:func:`measure_train_step` of ``cfg`` in a forked child process (it inherits this
     process's imports: no second start-up; ``cfg`` here stays unchanged); raises
     :class:`StepMeasurementError` if it fails or is killed."""
@@ -86,7 +130,8 @@ def measure_in_child(cfg, batch: int, iters: int, work_dir=None, warmup: bool = 
         log_path = work_dir / 'child.log'
         receiver, sender = context.Pipe(duplex=False)
         child = context.Process(target=_child, daemon=True,
-                                args=(cfg, batch, iters, warmup, str(work_dir), sender))
+                                args=(cfg, batch, iters, warmup, by_module, str(work_dir),
+                                      sender))
         child.start()
         sender.close()
         try:

@@ -20,6 +20,7 @@ def test_budget_config_inherits_the_recipe(tmp_path):
     path = lb.write_budget_config(tmp_path, 'configs/pointpillars_rzdg_sim_cpu.py', 12.5)
     cfg = Config.fromfile(str(path))
     assert cfg.custom_hooks == [dict(type='InferenceTimeHook'), dict(type='GeoOutputHook'),
+                                dict(type='FrozenNormCheckHook'),
                                 dict(type='TrainBudgetHook', minutes=12.5, fit_schedule=True)]
     assert cfg.train_dataloader.batch_size == 4
 

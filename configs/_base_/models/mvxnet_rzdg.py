@@ -2,6 +2,11 @@
 # beacons and barriers; the architecture of mmdet3d's KITTI MVXNet with two classes. No
 # downloads: set `pretrained_img` to a local ResNet-50 (caffe) / Faster R-CNN checkpoint.
 pretrained_img = None
+# mmdet3d's KITTI MVXNet freezes the image branch's BN and first stage over pretrained weights.
+# From random weights a frozen BN is the identity and mmdet's zero-initialised last BN of every
+# residual block stays 0, so no residual branch could train (FrozenNormCheckHook refuses that):
+# without pretrained weights the image norms train
+img_norm = dict(type='BN', requires_grad=not pretrained_img)
 voxel_size = [0.05, 0.05, 0.1]
 # the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_fusion.py); the sparse grid
 # is (z, y, x) = (4 / 0.1 + 1, 80 / 0.05, 70.4 / 0.05)
@@ -9,7 +14,6 @@ fusion_range = [0, -40, -3, 70.4, 40, 1]
 beacon_size, barrier_size = [0.3, 0.36, 1.03], [2.14, 0.41, 1.29]   # [l, w, h], dataset stats
 ground_z = -1.95
 
-frozen_bn = dict(type='BN', requires_grad=False)
 model = dict(
     type='DynamicMVXFasterRCNN',
     data_preprocessor=dict(
@@ -20,10 +24,11 @@ model = dict(
         pad_size_divisor=32),
     img_backbone=dict(
         type='mmdet.ResNet', depth=50, num_stages=4, out_indices=(0, 1, 2, 3),
-        frozen_stages=1, norm_cfg=frozen_bn, norm_eval=True, style='caffe',
+        frozen_stages=1 if pretrained_img else -1, norm_cfg=img_norm,
+        norm_eval=bool(pretrained_img), style='caffe',
         init_cfg=dict(type='Pretrained', checkpoint=pretrained_img) if pretrained_img else None),
     img_neck=dict(type='mmdet.FPN', in_channels=[256, 512, 1024, 2048], out_channels=256,
-                  norm_cfg=frozen_bn, num_outs=5),
+                  norm_cfg=img_norm, num_outs=5),
     pts_voxel_encoder=dict(
         type='DynamicVFE', in_channels=4, feat_channels=[64, 64], with_distance=False,
         voxel_size=voxel_size, with_cluster_center=True, with_voxel_center=True,
