@@ -156,10 +156,10 @@ def small_pointpillars(cfg):
     return cfg
 
 
-def small_mvxnet(scale=(320, 180)):
+def small_mvxnet(scale=(320, 180), sparse_width: int = 16):
     """MVXNet on the fixture's grid (:func:`shrink_lidar_grid`, the recipe's 0.05 m voxels) with
-    a ResNet-18 / 64-channel FPN image branch whose BN trains (the recipe's frozen BN stands for
-    pretrained weights, which a test has none of), 64-channel point fusion, a 64 / 128 SECOND
+    a ResNet-18 / 64-channel FPN image branch whose BN trains, 64-channel point fusion, a sparse
+    encoder ``sparse_width`` channels wide at its first level (mmdet3d's 16), a 64 / 128 SECOND
     and a 128-channel head; images at ``scale`` in training and test (the overfit drops the
     recipe's multi-scale resize, so a fixed one takes its place)."""
     def reduce(cfg):
@@ -172,7 +172,11 @@ def small_mvxnet(scale=(320, 180)):
         model.img_neck.update(in_channels=[64, 128, 256, 512], out_channels=64, norm_cfg=bn)
         model.pts_voxel_encoder.fusion_layer.update(img_channels=64, mid_channels=64,
                                                     out_channels=64)
-        model.pts_middle_encoder.in_channels = 64
+        w = sparse_width
+        model.pts_middle_encoder.update(in_channels=64, base_channels=w, output_channels=8 * w,
+                                        encoder_channels=((w,), (2 * w,) * 3, (4 * w,) * 3,
+                                                          (4 * w,) * 3))
+        model.pts_backbone.in_channels = 2 * 8 * w      # the encoder's 2 z cells x channels
         model.pts_backbone.update(layer_nums=[3, 3], out_channels=[64, 128])
         model.pts_neck.update(in_channels=[64, 128], out_channels=[64, 64])
         model.pts_bbox_head.update(in_channels=128, feat_channels=128)

@@ -1,6 +1,7 @@
 """One overfit run outside the suite, to tune tests/overfit/test_overfit_smoke.py, an MVXNet or a
-DeepLabv3+ overfit: the reduced SMOKE (overfit_lib.small_smoke), MVXNet (small_mvxnet) or
-DeepLabv3+ (small_deeplab) on the overfit fixture, its matched shares and APs (IoUs) as JSON.
+segmenter overfit: the reduced SMOKE (overfit_lib.small_smoke), MVXNet (small_mvxnet),
+DeepLabv3+ (small_deeplab), or SegFormer / Swin at the overfit's size (small_segmenter) on the
+overfit fixture, its matched shares and APs (IoUs) as JSON.
 
     python tests/overfit/overfit_trial.py --fixture DIR --iters 2000 --lr 3e-3 --scale 320 180 \
         --batch 2 --json OUT.json
@@ -18,11 +19,15 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[2]
 sys.path[:0] = [str(REPO), str(REPO / 'tests')]
+# segmenter: (CPU recipe, overfit_lib reduction); SegFormer's and Swin's keep their model
+SEGMENTERS = {'deeplabv3plus': ('configs/deeplabv3plus_rzdg_sim_cpu.py', 'small_deeplab'),
+              'segformer': ('configs/segformer_rzdg_sim_cpu.py', 'small_segmenter'),
+              'swin': ('configs/swin_rzdg_sim_cpu.py', 'small_segmenter')}
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
-    p.add_argument('--model', choices=('smoke', 'mvxnet', 'deeplabv3plus'), default='smoke')
+    p.add_argument('--model', choices=('smoke', 'mvxnet', *SEGMENTERS), default='smoke')
     p.add_argument('--fixture', type=Path, required=True)
     p.add_argument('--work-dir', type=Path, help='default work_dirs/overfit_<model>')
     p.add_argument('--iters', type=int, default=500)
@@ -32,44 +37,50 @@ def main(argv=None) -> int:
     p.add_argument('--channels', type=int, nargs=6, default=(8, 16, 32, 64, 128, 256),
                    help='SMOKE: the DLA-34 levels\' widths (default half width)')
     p.add_argument('--gn-groups', type=int, default=8)
+    p.add_argument('--sparse-width', type=int, default=16,
+                   help="MVXNet: the sparse encoder's first-level width (mmdet3d's 16)")
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
     import torch
     torch.set_num_threads(1)                  # as one pytest-xdist worker
     import rzdg.openmmlab  # noqa: F401
     from overfit_lib import (detections_per_gt, matched_share, overfit_fixture, run_overfit,
-                             seg_overfit_frames, small_deeplab, small_mvxnet, small_smoke)
+                             seg_overfit_frames, small_mvxnet, small_smoke)
     from rzdg.utils.io import atomic_dump_json
     from rzdg.utils.provenance import git_commit, machine_description
     if not (args.fixture / 'rzdg_infos_train.pkl').is_file():
         overfit_fixture(args.fixture)
     command = 'python tests/overfit/overfit_trial.py ' + ' '.join(sys.argv[1:] if argv is None else argv)
     work_root = args.work_dir or REPO / 'work_dirs' / f'overfit_{args.model}'
-    if args.model == 'deeplabv3plus':
+    if args.model in SEGMENTERS:
         # test_overfit_seg.py's schedule: constant lr, 10x lower for the last quarter
+        import overfit_lib
+        config, reduction = SEGMENTERS[args.model]
         seg_overfit_frames(args.fixture)
-        name = f'deeplabv3plus_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
+        name = f'{args.model}_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
         work = work_root / name
-        metrics = run_overfit('configs/deeplabv3plus_rzdg_sim_cpu.py', args.fixture, work,
-                              iterations=args.iters, lr=args.lr, decay_at=0.75,
-                              reduce=small_deeplab(tuple(args.scale)))
+        metrics = run_overfit(config, args.fixture, work, iterations=args.iters, lr=args.lr,
+                              decay_at=0.75,
+                              reduce=getattr(overfit_lib, reduction)(tuple(args.scale)))
         report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
-                      fixture_seed=0, model='deeplabv3plus', iters=args.iters, lr=args.lr,
+                      fixture_seed=0, model=args.model, iters=args.iters, lr=args.lr,
                       scale=list(args.scale), train_s=metrics['train_s'],
                       iou={k: v for k, v in metrics.items() if k.startswith('IoU.')})
         atomic_dump_json(args.json, report)
         print(json.dumps(report, indent=1))
         return 0
     if args.model == 'mvxnet':
-        name = f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
+        name = (f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
+                f'_s{args.sparse_width}')
         work = work_root / name
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
                               iterations=args.iters, lr=args.lr, cosine=True,
-                              reduce=small_mvxnet(tuple(args.scale)))
+                              reduce=small_mvxnet(tuple(args.scale), args.sparse_width))
         pred = work / 'test' / 'predictions'
         report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
                       fixture_seed=0, model='mvxnet', iters=args.iters, lr=args.lr,
-                      scale=list(args.scale), train_s=metrics['train_s'],
+                      scale=list(args.scale), sparse_width=args.sparse_width,
+                      train_s=metrics['train_s'],
                       matched_iou3d_0_5=matched_share(args.fixture, pred),
                       ap40_moderate={k: v for k, v in metrics.items() if 'AP40_moderate' in k})
         atomic_dump_json(args.json, report)
