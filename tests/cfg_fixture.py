@@ -5,6 +5,10 @@ range change; architecture, heads, losses, pipelines and evaluators stay those o
 """
 from __future__ import annotations
 
+from mmengine.hooks import Hook
+from mmengine.registry import HOOKS
+from torch.nn.modules.batchnorm import _BatchNorm
+
 from rzdg.utils.config import walk_config, set_data_root
 
 CPU_RANGE = [0, -15.36, -3, 30.72, 15.36, 1]   # covers the fixture's objects (6-30 m ahead)
@@ -108,6 +112,10 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
                 metric['ann_file'] = metric['ann_file'][:-len('val.pkl')] + f'{split}.pkl'
     if bn_momentum is not None:
         set_bn_momentum(cfg.model, bn_momentum)
+        # and on the built model: some BNs take a class default no config key reaches
+        # (MVXNet's SparseEncoder and PointFusion: momentum 0.01)
+        cfg.custom_hooks = [*cfg.get('custom_hooks', []),
+                            dict(type='OverfitBNMomentumHook', momentum=bn_momentum)]
     cfg.randomness = dict(seed=0)     # a short run's outcome varies with the seed: fix it
     return cfg
 
@@ -115,6 +123,20 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
 # the LiDAR modules whose BN comes from a class default (momentum 0.01), not from the config
 _DEFAULT_BN = {'voxel_encoder': 'BN1d', 'pts_voxel_encoder': 'BN1d', 'backbone': 'BN',
                'neck': 'BN', 'pts_backbone': 'BN', 'pts_neck': 'BN'}
+
+
+@HOOKS.register_module()
+class OverfitBNMomentumHook(Hook):
+    """Before training, every batch norm of the built model gets ``momentum``."""
+
+    def __init__(self, momentum: float):
+        self.momentum = momentum
+
+    def before_train(self, runner) -> None:
+        model = runner.model.module if hasattr(runner.model, 'module') else runner.model
+        for module in model.modules():
+            if isinstance(module, _BatchNorm):
+                module.momentum = self.momentum
 
 
 def set_bn_momentum(model_cfg, momentum: float):

@@ -6,6 +6,8 @@ It must fail when a convention breaks. To see it once by hand, train on labels w
 at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=smoke_depth pytest tests/overfit/test_overfit_smoke.py    # must fail
+
+(checked on 2026-12-24 with RZDG_SMOKE_OVERFIT=1: mod APBEV 0.0 / 0.0, 0 % / 4 % within 0.5 m)
 """
 import json
 import os
