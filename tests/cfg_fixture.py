@@ -6,6 +6,7 @@ range change; architecture, heads, losses, pipelines and evaluators stay those o
 from __future__ import annotations
 
 from mmengine.hooks import Hook
+from mmengine.model import is_model_wrapper
 from mmengine.registry import HOOKS
 from torch.nn.modules.batchnorm import _BatchNorm
 
@@ -133,7 +134,7 @@ class OverfitBNMomentumHook(Hook):
         self.momentum = momentum
 
     def before_train(self, runner) -> None:
-        model = runner.model.module if hasattr(runner.model, 'module') else runner.model
+        model = runner.model.module if is_model_wrapper(runner.model) else runner.model
         for module in model.modules():
             if isinstance(module, _BatchNorm):
                 module.momentum = self.momentum
