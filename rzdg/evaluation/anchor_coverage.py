@@ -23,11 +23,28 @@ def build_parts(cfg):
     pc_range, size = voxel.point_cloud_range, voxel.voxel_size
     nx = round((pc_range[3] - pc_range[0]) / size[0])
     ny = round((pc_range[4] - pc_range[1]) / size[1])
-    stride = 2     # SECOND / PointPillars heads predict at half the BEV grid
+    stride = head_stride(model)
     # _scope_: the build must not follow a default scope another library left current
     generator = TASK_UTILS.build(dict(head.anchor_generator, _scope_='mmdet3d'))
-    featmap = (ny // stride, nx // stride)
+    featmap = (round(ny / stride), round(nx / stride))
     return generator, featmap, assigners, list(head.anchor_generator.ranges)
+
+
+def head_stride(model) -> float:
+    """Voxel cells per head cell: the middle encoder's downsampling (a pillar scatter keeps the
+    grid, a SECOND sparse encoder halves it at every stage after the first) times the backbone's
+    first stride over the neck's first upsampling (PointPillars 1 * 2 / 1, MVXNet 8 * 1 / 1)."""
+    middle = model.get('middle_encoder') or model.pts_middle_encoder
+    backbone = model.get('backbone') or model.pts_backbone
+    neck = model.get('neck') or model.pts_neck
+    if middle.type == 'PointPillarsScatter':
+        down = 1
+    elif middle.type == 'SparseEncoder':
+        stages = middle.get('encoder_channels', ((16, ), (32, 32, 32), (64, 64, 64), (64, 64, 64)))
+        down = 2 ** (len(stages) - 1)
+    else:
+        raise ValueError(f'head stride of a {middle.type} middle encoder is not known')
+    return down * backbone.layer_strides[0] / neck.upsample_strides[0]
 
 
 def anchor_slots(cfg, num_classes: int) -> list[list[int]]:

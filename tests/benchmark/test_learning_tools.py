@@ -195,6 +195,33 @@ def test_anchor_coverage_scores_lidar_boxes_against_the_anchors(rotations):
     assert 0.05 < table[2, 2] < 0.9
 
 
+@pytest.mark.parametrize('config', ['configs/pointpillars_rzdg_sim_cpu.py',
+                                    'configs/mvxnet_rzdg_sim_cpu.py'])
+def test_anchor_coverage_grid_is_the_heads_feature_map(config):
+    """The anchor grid tools/anchor_coverage.py scores is the size of the map the built middle
+    encoder, backbone and neck hand the head (PointPillars at 1/2 of the pillar grid, MVXNet's
+    sparse encoder at 1/8 of the voxel grid)."""
+    from mmdet3d.registry import MODELS
+    from rzdg.apis import build_train_config
+    from rzdg.evaluation.anchor_coverage import build_parts
+    cfg = build_train_config(config)
+    model = cfg.model
+    pts = '' if model.get('middle_encoder') else 'pts_'
+    middle, backbone, neck = (MODELS.build(model[pts + part])
+                              for part in ('middle_encoder', 'backbone', 'neck'))
+    channels = model[pts + 'middle_encoder'].get('in_channels', 64)
+    voxel = model.data_preprocessor.voxel_layer
+    grid = [round((voxel.point_cloud_range[i + 3] - voxel.point_cloud_range[i]) / voxel.voxel_size[i])
+            for i in range(3)]
+    coors = torch.tensor([[0, 0, 5, 7], [0, 0, grid[1] - 1, grid[0] - 1]], dtype=torch.int32)
+    if pts:         # sparse encoder: (batch, z, y, x)
+        coors[:, 1] = 2
+    with torch.no_grad():
+        bev = middle(torch.ones(2, channels), coors, 1)
+        out = neck(backbone(bev))[0]
+    assert build_parts(cfg)[1] == tuple(out.shape[-2:])
+
+
 def test_anchor_coverage_json_records_seed_commit_and_machine(tmp_path):
     from cli_lib import run_tool
     from rzdg.utils.io import atomic_dump_pickle

@@ -11,7 +11,13 @@ voxel_size = [0.05, 0.05, 0.1]
 # the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_fusion.py); the sparse grid
 # is (z, y, x) = (4 / 0.1 + 1, 80 / 0.05, 70.4 / 0.05)
 fusion_range = [0, -40, -3, 70.4, 40, 1]
-beacon_size, barrier_size = [0.3, 0.36, 1.03], [2.14, 0.41, 1.29]   # [l, w, h], dataset stats
+# [l, w, h] per anchor: the beacon and two barrier lengths of pointpillars_rzdg.py (dataset
+# statistics; one mean barrier anchor left fence panels at a median best IoU of 0.39). With the
+# CPU recipe's grid, barriers below pos_iou_thr: one anchor 7.2 %, two 2.7 % (fences 24 % / 0 %;
+# tools/anchor_coverage.py, tuning seed 7, train split)
+beacon_size = [0.3, 0.36, 1.03]
+barrier_sizes = [[1.76, 0.44, 0.95], [3.45, 0.65, 2.0]]
+anchor_sizes = [beacon_size, *barrier_sizes]
 ground_z = -1.95
 
 model = dict(
@@ -47,9 +53,11 @@ model = dict(
         use_direction_classifier=True,
         anchor_generator=dict(
             type='Anchor3DRangeGenerator',
-            ranges=[[0, -40.0, ground_z, 70.4, 40.0, ground_z]] * 2,
-            sizes=[beacon_size, barrier_size], rotations=[0, 1.57], reshape_out=False),
-        assigner_per_size=True, diff_rad_by_sin=True, assign_per_class=True,
+            ranges=[[0, -40.0, ground_z, 70.4, 40.0, ground_z]] * len(anchor_sizes),
+            sizes=anchor_sizes, rotations=[0, 1.57], reshape_out=False),
+        # one assigner per anchor size, each matched against every class's boxes (the two
+        # barrier sizes share a class), as pointpillars_rzdg.py
+        assigner_per_size=True, diff_rad_by_sin=True, assign_per_class=False,
         bbox_coder=dict(type='DeltaXYZWLHRBBoxCoder'),
         loss_cls=dict(type='mmdet.FocalLoss', use_sigmoid=True, gamma=2.0, alpha=0.25,
                       loss_weight=1.0),
@@ -59,7 +67,7 @@ model = dict(
         # small objects: the pedestrian / cyclist thresholds of KITTI MVXNet for both classes
         assigner=[dict(type='Max3DIoUAssigner', iou_calculator=dict(type='BboxOverlapsNearest3D'),
                        pos_iou_thr=0.35, neg_iou_thr=0.2, min_pos_iou=0.2, ignore_iof_thr=-1)
-                  ] * 2,
+                  ] * len(anchor_sizes),
         allowed_border=0, pos_weight=-1, debug=False)),
     # BEV NMS at IoU 0.4 as PointPillars' (pointpillars_rzdg.py): barriers stand end to end
     # 0.1 m apart, and KITTI's 0.01 deletes a neighbour that a slightly long box touches
