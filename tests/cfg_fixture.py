@@ -112,18 +112,12 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
             if str(metric.get('ann_file', '')).endswith('_val.pkl'):
                 metric['ann_file'] = metric['ann_file'][:-len('val.pkl')] + f'{split}.pkl'
     if bn_momentum is not None:
-        set_bn_momentum(cfg.model, bn_momentum)
-        # and on the built model: some BNs take a class default no config key reaches
-        # (MVXNet's SparseEncoder and PointFusion: momentum 0.01)
+        # on the built model: configured BNs and those taking a class default no config key
+        # reaches (SECOND, pillar / voxel encoders, MVXNet's SparseEncoder and PointFusion: 0.01)
         cfg.custom_hooks = [*cfg.get('custom_hooks', []),
                             dict(type='OverfitBNMomentumHook', momentum=bn_momentum)]
     cfg.randomness = dict(seed=0)     # a short run's outcome varies with the seed: fix it
     return cfg
-
-
-# the LiDAR modules whose BN comes from a class default (momentum 0.01), not from the config
-_DEFAULT_BN = {'voxel_encoder': 'BN1d', 'pts_voxel_encoder': 'BN1d', 'backbone': 'BN',
-               'neck': 'BN', 'pts_backbone': 'BN', 'pts_neck': 'BN'}
 
 
 @HOOKS.register_module()
@@ -138,19 +132,6 @@ class OverfitBNMomentumHook(Hook):
         for module in model.modules():
             if isinstance(module, _BatchNorm):
                 module.momentum = self.momentum
-
-
-def set_bn_momentum(model_cfg, momentum: float):
-    """Every BN of the model, configured or defaulted, with this running-statistics momentum."""
-    for key, bn_type in _DEFAULT_BN.items():
-        node = model_cfg.get(key)
-        if node is not None and 'norm_cfg' not in node and node.get('type') in (
-                'PillarFeatureNet', 'FlatBNPillarFeatureNet', 'SECOND', 'SECONDFPN',
-                'DynamicVFE'):
-            node['norm_cfg'] = dict(type=bn_type, eps=1e-3, momentum=momentum)
-    for node in walk_config(model_cfg):
-        if node.get('type') in ('BN', 'BN1d', 'BN2d', 'SyncBN'):
-            node['momentum'] = momentum
 
 
 def build_schedule(cfg, model):
