@@ -1,7 +1,7 @@
 """How well an anchor-based LiDAR config's anchors cover a split's ground truth.
 
     python tools/anchor_coverage.py configs/pointpillars_rzdg_sim_cpu.py --data-root DIR \
-        [--split train] [--max-frames 200] [--json OUT]
+        [--split train] [--max-frames 200] [--json OUT] [--cfg-options KEY=VALUE ...]
 
 Per class: the share of GT boxes (inside the anchor range) whose best anchor IoU, by the config's
 own assigner IoU calculator, is below the assigner's ``min_pos_iou`` (such a box gets no positive
@@ -16,6 +16,8 @@ import argparse
 import json
 from pathlib import Path
 
+from mmengine.config import DictAction
+
 REPO = Path(__file__).resolve().parents[1]
 
 
@@ -26,6 +28,9 @@ def parse_args(argv=None):
     p.add_argument('--split', default='train')
     p.add_argument('--max-frames', type=int, default=200)
     p.add_argument('--json', type=Path, help='also write the table as JSON')
+    p.add_argument('--cfg-options', nargs='+', action=DictAction, default={},
+                   help='override config keys, e.g. model.pts_neck.upsample_strides="[1,2]" '
+                        '(recorded in the JSON)')
     return p.parse_args(argv)
 
 
@@ -35,6 +40,7 @@ def main(argv=None):
     from rzdg.apis import build_train_config
     from rzdg.evaluation.anchor_coverage import coverage
     cfg = build_train_config(args.config, data_root=args.data_root)
+    cfg.merge_from_dict(args.cfg_options)
     result = coverage(cfg, args.data_root, args.split, args.max_frames)
     for name, row in result.items():
         print(f'{name}: {row["all"]}')
@@ -44,7 +50,8 @@ def main(argv=None):
     if args.json:
         from rzdg.utils.io import atomic_write_text
         from rzdg.utils.provenance import data_seed, git_commit, machine_description
-        record = dict(config=args.config, data_root=str(args.data_root), split=args.split,
+        record = dict(config=args.config, cfg_options=args.cfg_options,
+                      data_root=str(args.data_root), split=args.split,
                       max_frames=args.max_frames, seed=data_seed(args.data_root),
                       commit=git_commit(REPO), machine=machine_description(), classes=result)
         atomic_write_text(args.json, json.dumps(record, indent=1))
