@@ -5,9 +5,12 @@ range change; architecture, heads, losses, pipelines and evaluators stay those o
 """
 from __future__ import annotations
 
+import copy
+
+from mmengine.dataset import RepeatDataset
 from mmengine.hooks import Hook
 from mmengine.model import is_model_wrapper
-from mmengine.registry import HOOKS
+from mmengine.registry import DATASETS, HOOKS
 from torch.nn.modules.batchnorm import _BatchNorm
 
 from rzdg.utils.config import walk_config, set_data_root
@@ -94,8 +97,9 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
     for name in ('train_dataloader', 'val_dataloader', 'test_dataloader'):
         dataset = cfg[name].dataset
         if name == 'train_dataloader':
-            # one long epoch: mmengine's iteration loop sleeps 2 s at every epoch end
-            cfg[name].dataset = dict(type='RepeatDataset', times=iterations * 2,
+            # one long epoch: mmengine's iteration loop sleeps 2 s at every epoch end; each
+            # frame through the (augmentation-free, deterministic) pipeline once
+            cfg[name].dataset = dict(type='MemoRepeatDataset', times=iterations * 2,
                                      dataset=dataset.get('dataset', dataset))
             dataset = cfg[name].dataset
         while 'dataset' in dataset:           # RepeatDataset
@@ -118,6 +122,24 @@ def overfit(cfg, root: str, iterations: int, split: str = 'train', bn_momentum: 
                             dict(type='OverfitBNMomentumHook', momentum=bn_momentum)]
     cfg.randomness = dict(seed=0)     # a short run's outcome varies with the seed: fix it
     return cfg
+
+
+@DATASETS.register_module()
+class MemoRepeatDataset(RepeatDataset):
+    """mmengine's RepeatDataset that runs each frame through the pipeline once and then hands
+    out copies: an overfit's pipeline has no augmentation, so every repeat would decode the same
+    images and points again (SMOKE's overfit: two 1280x720 PNGs, 36 ms, per 0.2 s step)."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self._samples = {}
+
+    def __getitem__(self, idx):
+        self.full_init()
+        sample_idx = self._get_ori_dataset_idx(idx)
+        if sample_idx not in self._samples:
+            self._samples[sample_idx] = self.dataset[sample_idx]
+        return copy.deepcopy(self._samples[sample_idx])
 
 
 @HOOKS.register_module()
