@@ -156,12 +156,12 @@ def small_pointpillars(cfg):
     return cfg
 
 
-def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=(1, 2)):
+def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=None):
     """MVXNet on the fixture's grid (:func:`shrink_lidar_grid`, the recipe's 0.05 m voxels) with
     a ResNet-18 / 64-channel FPN image branch whose BN trains, 64-channel point fusion, a sparse
     encoder ``sparse_width`` channels wide at its first level (mmdet3d's 16), a 64 / 128 SECOND
-    and a 128-channel head on SECONDFPN's ``neck_upsample`` (the recipe's (1, 2): anchors 8
-    voxels apart); images at ``scale`` in training and test (the overfit drops the recipe's
+    and a 128-channel head on SECONDFPN's ``neck_upsample`` (default the recipe's (2, 4):
+    anchors 4 voxels apart); images at ``scale`` in training and test (the overfit drops the recipe's
     multi-scale resize, so a fixed one takes its place)."""
     def reduce(cfg):
         shrink_lidar_grid(cfg)
@@ -179,8 +179,9 @@ def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=(1, 2))
                                                           (4 * w,) * 3))
         model.pts_backbone.in_channels = 2 * 8 * w      # the encoder's 2 z cells x channels
         model.pts_backbone.update(layer_nums=[3, 3], out_channels=[64, 128])
-        model.pts_neck.update(in_channels=[64, 128], out_channels=[64, 64],
-                              upsample_strides=list(neck_upsample))
+        model.pts_neck.update(in_channels=[64, 128], out_channels=[64, 64])
+        if neck_upsample is not None:
+            model.pts_neck.upsample_strides = list(neck_upsample)
         model.pts_bbox_head.update(in_channels=128, feat_channels=128)
         train = innermost(cfg.train_dataloader.dataset)
         if not any(step['type'] in ('Resize', 'RandomResize') for step in train.pipeline):

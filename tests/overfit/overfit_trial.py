@@ -41,8 +41,8 @@ def main(argv=None) -> int:
                    help="MVXNet: the sparse encoder's first-level width (mmdet3d's 16)")
     p.add_argument('--break-labels', choices=('swap_lw',),
                    help="MVXNet: train on labels with l and w swapped (the test keeps the true ones)")
-    p.add_argument('--neck-upsample', type=int, nargs=2, default=(1, 2),
-                   help="MVXNet: SECONDFPN's upsample strides (the recipe's 1 2)")
+    p.add_argument('--neck-upsample', type=int, nargs=2,
+                   help="MVXNet: SECONDFPN's upsample strides (default the recipe's, 2 4)")
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
     import torch
@@ -75,7 +75,7 @@ def main(argv=None) -> int:
         return 0
     if args.model == 'mvxnet':
         name = (f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
-                f'_s{args.sparse_width}_u{args.neck_upsample[0]}{args.neck_upsample[1]}'
+                f'_s{args.sparse_width}_u{"".join(map(str, args.neck_upsample or ("recipe",)))}'
                 + (f'_{args.break_labels}' if args.break_labels else ''))
         work = work_root / name
         from overfit_lib import write_swapped_length_width
@@ -83,13 +83,13 @@ def main(argv=None) -> int:
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
                               iterations=args.iters, lr=args.lr, cosine=True,
                               reduce=small_mvxnet(tuple(args.scale), args.sparse_width,
-                                                  tuple(args.neck_upsample)),
+                                                  args.neck_upsample),
                               train_ann_file=train_ann)
         pred = work / 'test' / 'predictions'
         report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
                       fixture_seed=0, model='mvxnet', iters=args.iters, lr=args.lr,
                       scale=list(args.scale), sparse_width=args.sparse_width,
-                      neck_upsample=list(args.neck_upsample), break_labels=args.break_labels,
+                      neck_upsample=args.neck_upsample, break_labels=args.break_labels,
                       train_s=metrics['train_s'],
                       matched_iou3d_0_5=matched_share(args.fixture, pred),
                       ap40_moderate={k: v for k, v in metrics.items() if 'AP40_moderate' in k})
