@@ -72,6 +72,8 @@ def run_overfit(config: str, root: Path, work_dir: Path, iterations: int, reduce
             cfg.optim_wrapper.optimizer.lr = lr
         return cfg
 
+    from rzdg.utils.cpu_malloc import keep_freed_memory_on_cpu
+    keep_freed_memory_on_cpu()          # as tools/train.py on a CPU
     train_s = 0.0
     if train:
         cfg = prepare(build_train_config(config, work_dir=work_dir / 'train'))

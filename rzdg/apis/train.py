@@ -30,7 +30,10 @@ def check_training(cfg, config_path, force: bool = False, measured_config: bool 
 
 
 def train_model(cfg) -> Runner:
-    """Build mmengine's Runner from ``cfg`` and train; returns the runner."""
+    """Build mmengine's Runner from ``cfg`` and train; returns the runner. On a machine without
+    CUDA, glibc keeps freed tensor memory mapped (:mod:`rzdg.utils.cpu_malloc`)."""
+    from rzdg.utils.cpu_malloc import keep_freed_memory_on_cpu
+    keep_freed_memory_on_cpu()
     runner = Runner.from_cfg(cfg)
     runner.train()
     return runner

@@ -70,8 +70,11 @@ def measure_train_step(cfg, batch: int, iters: int, warmup: bool = True,
     per step in each top-level submodule's ``forward``; ``rest_s`` is the remainder of a step
     (losses and target assignment outside a ``forward``, backward, optimizer update)."""
     from mmengine.runner import Runner
+
+    from rzdg.utils.cpu_malloc import keep_freed_memory_on_cpu
     if iters < 1:
         raise ValueError('iters must be >= 1')
+    keep_freed_memory_on_cpu()       # as a CPU training (rzdg.apis.train_model)
     cfg.launcher = 'none'
     cfg.train_dataloader.batch_size = batch
     cfg.train_dataloader.num_workers = 0
