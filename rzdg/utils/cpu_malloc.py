@@ -4,8 +4,8 @@ glibc serves every block above its mmap threshold (32 MiB at most) with a fresh 
 unmaps it on free, so a CPU step re-faults and zero-fills its large activations page by page
 (MVXNet's CPU recipe: 40,000-70,000 minor page faults a second). ``mallopt`` with no mmap
 blocks and a high trim threshold keeps those pages mapped for the next step: that recipe's step
-at batch 2 went from 3.63 to 2.88 s and its peak memory from 3.44 to 3.16 GiB
-(tools/benchmark_cpu_step.py, 2026-12-24). Forked data-loader workers inherit the setting.
+at batch 2 went from 3.64 to 3.07 s (the two rows of benchmarks/results/cpu_step.json; peak
+memory 3.60 -> 3.81 GiB). Forked data-loader workers inherit the setting.
 """
 from __future__ import annotations
 
