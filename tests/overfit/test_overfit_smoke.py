@@ -7,10 +7,9 @@ at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=smoke_depth pytest tests/overfit/test_overfit_smoke.py    # must fail
 
-(checked on 2026-12-24 with RZDG_SMOKE_OVERFIT=1: mod APBEV 0.0 / 0.0, 0 % / 4 % within 0.5 m)
+(checked on 2026-12-24: mod APBEV 0.0 / 0.0, 0 % / 4 % within 0.5 m)
 """
 import json
-import os
 
 import pytest
 
@@ -18,12 +17,10 @@ from overfit_lib import (CLASSES, detections_per_gt, matched_share, overfit_brea
                          small_smoke, write_scaled_depth)
 
 BREAK = overfit_break()
-# Out of `make test` for now (#19): it passes (fresh clone at ef0c5aa, 434 s on one worker) but
-# puts the idle suite at 11 min 16 s, over the 10-min limit; run it by hand until it is cheaper
-pytestmark = [pytest.mark.slow, pytest.mark.skipif(
-    os.environ.get('RZDG_SMOKE_OVERFIT') != '1',
-    reason='#19: passes in 434 s but puts make test over 10 min; run by hand with '
-           'RZDG_SMOKE_OVERFIT=1 pytest tests/overfit/test_overfit_smoke.py')]
+# in `make test` (#19): 189 s on one thread (2026-12-24, APBEV 55.9 / 59.1) since each fixture
+# frame goes through the pipeline once (MemoRepeatDataset) and glibc keeps freed tensor memory
+# mapped (rzdg/utils/cpu_malloc.py); before, 434 s put the suite over 10 min
+pytestmark = pytest.mark.slow
 
 # DLA-34 levels 4 ... 128 wide (GN of 4 groups), batch 2, Adam lr 5e-3 annealed to 0 by a
 # cosine, seed 0, one thread. Measured with tests/overfit/overfit_trial.py
