@@ -7,7 +7,8 @@ at 1.2 x their depth along the viewing ray (the evaluation keeps the true ones):
 
     RZDG_OVERFIT_BREAK=smoke_depth pytest tests/overfit/test_overfit_smoke.py    # must fail
 
-(checked on 2026-12-24: mod APBEV 0.0 / 0.0, 0 % / 4 % within 0.5 m)
+(checked on 2026-12-24, and again at 87fdede with the memo dataset and the malloc setting:
+mod APBEV 0.0 / 0.0, 0 % / 4 % within 0.5 m)
 """
 import json
 
