@@ -15,7 +15,7 @@ model = dict(
     # head at 1/4 of the voxel grid (paper 1/8): anchors 0.2 m apart instead of 0.4 m. At 0.4 m
     # 18 % of beacons had no anchor above min_pos_iou and 59 % none above pos_iou_thr; at 0.2 m
     # 0 % / 1.1 % (tools/anchor_coverage.py, tuning seed 7, train split). The neck's 128 channels
-    # (paper 256) keep the step at 4.1 s for batch 2 (tools/benchmark_cpu_step.py)
+    # (paper 256) pay for the larger map (step cost: benchmarks/results/cpu_step.json)
     pts_neck=dict(upsample_strides=[2, 4], out_channels=[128, 128]),
     pts_bbox_head=dict(in_channels=256, feat_channels=256, anchor_generator=dict(
         ranges=[[0, -14.4, ground_z, 44.8, 14.4, ground_z]] * len(_base_.anchor_sizes))))
