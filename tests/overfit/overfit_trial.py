@@ -25,6 +25,20 @@ SEGMENTERS = {'deeplabv3plus': ('configs/deeplabv3plus_rzdg_sim_cpu.py', 'small_
               'swin': ('configs/swin_rzdg_sim_cpu.py', 'small_segmenter')}
 
 
+def one_barrier_anchor(reduce):
+    """``reduce`` then MVXNet's head of before 2026-12-24: a beacon and one mean barrier anchor
+    (2.14 x 0.41 x 1.29), each matched only against its own class."""
+    def apply(cfg):
+        reduce(cfg)
+        head = cfg.model.pts_bbox_head
+        head.anchor_generator.sizes = [[0.3, 0.36, 1.03], [2.14, 0.41, 1.29]]
+        head.anchor_generator.ranges = head.anchor_generator.ranges[:2]
+        head.assign_per_class = True
+        cfg.model.train_cfg.pts.assigner = cfg.model.train_cfg.pts.assigner[:2]
+        return cfg
+    return apply
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     p.add_argument('--model', choices=('smoke', 'mvxnet', *SEGMENTERS), default='smoke')
@@ -43,6 +57,9 @@ def main(argv=None) -> int:
                    help="MVXNet: train on labels with l and w swapped (the test keeps the true ones)")
     p.add_argument('--neck-upsample', type=int, nargs=2,
                    help="MVXNet: SECONDFPN's upsample strides (default the recipe's, 2 4)")
+    p.add_argument('--anchors', choices=('recipe', 'one_barrier'), default='recipe',
+                   help="MVXNet: the recipe's three anchor sizes, or the single mean barrier "
+                        "anchor with assign_per_class of before 2026-12-24")
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
     import torch
@@ -76,20 +93,23 @@ def main(argv=None) -> int:
     if args.model == 'mvxnet':
         name = (f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
                 f'_s{args.sparse_width}_u{"".join(map(str, args.neck_upsample or ("recipe",)))}'
+                + ('_onebarrier' if args.anchors == 'one_barrier' else '')
                 + (f'_{args.break_labels}' if args.break_labels else ''))
         work = work_root / name
         from overfit_lib import write_swapped_length_width
         train_ann = write_swapped_length_width(args.fixture) if args.break_labels else None
+        reduce = small_mvxnet(tuple(args.scale), args.sparse_width, args.neck_upsample)
+        if args.anchors == 'one_barrier':
+            reduce = one_barrier_anchor(reduce)
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
                               iterations=args.iters, lr=args.lr, cosine=True,
-                              reduce=small_mvxnet(tuple(args.scale), args.sparse_width,
-                                                  args.neck_upsample),
-                              train_ann_file=train_ann)
+                              reduce=reduce, train_ann_file=train_ann)
         pred = work / 'test' / 'predictions'
         report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
                       fixture_seed=0, model='mvxnet', iters=args.iters, lr=args.lr,
                       scale=list(args.scale), sparse_width=args.sparse_width,
-                      neck_upsample=args.neck_upsample, break_labels=args.break_labels,
+                      neck_upsample=args.neck_upsample, anchors=args.anchors,
+                      break_labels=args.break_labels,
                       train_s=metrics['train_s'],
                       matched_iou3d_0_5=matched_share(args.fixture, pred),
                       ap40_moderate={k: v for k, v in metrics.items() if 'AP40_moderate' in k})
