@@ -11,13 +11,14 @@ voxel_size = [0.05, 0.05, 0.1]
 # the dataset's point_cloud_range (configs/_base_/datasets/rzdg_3d_fusion.py); the sparse grid
 # is (z, y, x) = (4 / 0.1 + 1, 80 / 0.05, 70.4 / 0.05)
 fusion_range = [0, -40, -3, 70.4, 40, 1]
-# [l, w, h] per anchor: the beacon and two barrier lengths of pointpillars_rzdg.py (dataset
-# statistics; one mean barrier anchor left fence panels at a median best IoU of 0.39). With the
-# CPU recipe's grid, barriers below pos_iou_thr: one anchor 7.2 %, two 2.7 % (fences 24 % / 0 %;
-# tools/anchor_coverage.py, tuning seed 7, train split)
-beacon_size = [0.3, 0.36, 1.03]
-barrier_sizes = [[1.76, 0.44, 0.95], [3.45, 0.65, 2.0]]
-anchor_sizes = [beacon_size, *barrier_sizes]
+# [l, w, h] per anchor (dataset statistics): a beacon and one mean barrier, each matched only
+# against its own class. PointPillars' two barrier lengths (pointpillars_rzdg.py) cover fence
+# panels better (barriers below pos_iou_thr on the CPU grid: 2.7 % instead of 7.2 %,
+# tools/anchor_coverage.py on tuning seed 7), but with them and assign_per_class=False the
+# reduced MVXNet's overfit matched 23 % of the beacons instead of 98 % (barriers 93 % / 96 %;
+# benchmarks/results/mvxnet_overfit_trials.json, last two rows), so MVXNet keeps these two
+beacon_size, barrier_size = [0.3, 0.36, 1.03], [2.14, 0.41, 1.29]
+anchor_sizes = [beacon_size, barrier_size]
 ground_z = -1.95
 
 model = dict(
@@ -55,9 +56,7 @@ model = dict(
             type='Anchor3DRangeGenerator',
             ranges=[[0, -40.0, ground_z, 70.4, 40.0, ground_z]] * len(anchor_sizes),
             sizes=anchor_sizes, rotations=[0, 1.57], reshape_out=False),
-        # one assigner per anchor size, each matched against every class's boxes (the two
-        # barrier sizes share a class), as pointpillars_rzdg.py
-        assigner_per_size=True, diff_rad_by_sin=True, assign_per_class=False,
+        assigner_per_size=True, diff_rad_by_sin=True, assign_per_class=True,
         bbox_coder=dict(type='DeltaXYZWLHRBBoxCoder'),
         loss_cls=dict(type='mmdet.FocalLoss', use_sigmoid=True, gamma=2.0, alpha=0.25,
                       loss_weight=1.0),
