@@ -40,8 +40,11 @@ def head_stride(model) -> float:
     if middle.type == 'PointPillarsScatter':
         down = 1
     elif middle.type == 'SparseEncoder':
-        stages = middle.get('encoder_channels', ((16, ), (32, 32, 32), (64, 64, 64), (64, 64, 64)))
-        down = 2 ** (len(stages) - 1)
+        import inspect
+
+        from mmdet3d.models.middle_encoders import SparseEncoder
+        default = inspect.signature(SparseEncoder).parameters['encoder_channels'].default
+        down = 2 ** (len(middle.get('encoder_channels', default)) - 1)
     else:
         raise ValueError(f'head stride of a {middle.type} middle encoder is not known')
     return down * backbone.layer_strides[0] / neck.upsample_strides[0]

@@ -25,16 +25,19 @@ SEGMENTERS = {'deeplabv3plus': ('configs/deeplabv3plus_rzdg_sim_cpu.py', 'small_
               'swin': ('configs/swin_rzdg_sim_cpu.py', 'small_segmenter')}
 
 
-def one_barrier_anchor(reduce):
-    """``reduce`` then MVXNet's head of before 2026-12-24: a beacon and one mean barrier anchor
-    (2.14 x 0.41 x 1.29), each matched only against its own class."""
+def three_anchor_sizes(reduce):
+    """``reduce`` then the three-size head the recipe had on 2026-12-24: PointPillars' anchor
+    sizes (pointpillars_rzdg.py: beacon, short and long barrier), each matched against every
+    class (the head whose overfit matched 23 % of the beacons)."""
     def apply(cfg):
         reduce(cfg)
+        from mmengine.config import Config
+        sizes = Config.fromfile(str(REPO / 'configs/_base_/models/pointpillars_rzdg.py')).anchor_sizes
         head = cfg.model.pts_bbox_head
-        head.anchor_generator.sizes = [[0.3, 0.36, 1.03], [2.14, 0.41, 1.29]]
-        head.anchor_generator.ranges = head.anchor_generator.ranges[:2]
-        head.assign_per_class = True
-        cfg.model.train_cfg.pts.assigner = cfg.model.train_cfg.pts.assigner[:2]
+        head.anchor_generator.sizes = sizes
+        head.anchor_generator.ranges = head.anchor_generator.ranges[:1] * len(sizes)
+        head.assign_per_class = False
+        cfg.model.train_cfg.pts.assigner = cfg.model.train_cfg.pts.assigner[:1] * len(sizes)
         return cfg
     return apply
 
@@ -57,9 +60,9 @@ def main(argv=None) -> int:
                    help="MVXNet: train on labels with l and w swapped (the test keeps the true ones)")
     p.add_argument('--neck-upsample', type=int, nargs=2,
                    help="MVXNet: SECONDFPN's upsample strides (default the recipe's, 2 4)")
-    p.add_argument('--anchors', choices=('recipe', 'one_barrier'), default='recipe',
-                   help="MVXNet: the recipe's three anchor sizes, or the single mean barrier "
-                        "anchor with assign_per_class of before 2026-12-24")
+    p.add_argument('--anchors', choices=('recipe', 'three_sizes'), default='recipe',
+                   help="MVXNet: the recipe's beacon and mean barrier anchors, or PointPillars' "
+                        "three sizes matched against every class")
     p.add_argument('--json', type=Path, required=True)
     args = p.parse_args(argv)
     import torch
@@ -93,14 +96,14 @@ def main(argv=None) -> int:
     if args.model == 'mvxnet':
         name = (f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
                 f'_s{args.sparse_width}_u{"".join(map(str, args.neck_upsample or ("recipe",)))}'
-                + ('_onebarrier' if args.anchors == 'one_barrier' else '')
+                + ('_threesizes' if args.anchors == 'three_sizes' else '')
                 + (f'_{args.break_labels}' if args.break_labels else ''))
         work = work_root / name
         from overfit_lib import write_swapped_length_width
         train_ann = write_swapped_length_width(args.fixture) if args.break_labels else None
         reduce = small_mvxnet(tuple(args.scale), args.sparse_width, args.neck_upsample)
-        if args.anchors == 'one_barrier':
-            reduce = one_barrier_anchor(reduce)
+        if args.anchors == 'three_sizes':
+            reduce = three_anchor_sizes(reduce)
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
                               iterations=args.iters, lr=args.lr, cosine=True,
                               reduce=reduce, train_ann_file=train_ann)
