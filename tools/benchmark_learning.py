@@ -28,6 +28,7 @@ from pathlib import Path
 from rzdg.benchmark import learning as lb
 from rzdg.benchmark import pictures, report
 from rzdg.benchmark.seg_analysis import seg_error_report
+from rzdg.utils.cpu_malloc import MALLOC_ENV
 from rzdg.utils.provenance import git_commit, machine_description
 from rzdg.utils.publish import publish_weights
 
@@ -77,7 +78,7 @@ def parse_args(argv=None):
 def _run(cmd, log: Path):
     """Run a tool in its own process (a fresh torch per model), its output teed to ``log``."""
     print('$', ' '.join(map(str, cmd)), flush=True)
-    env = dict(os.environ, PYTHONUNBUFFERED='1', MPLBACKEND='Agg')
+    env = {**MALLOC_ENV, **os.environ, 'PYTHONUNBUFFERED': '1', 'MPLBACKEND': 'Agg'}
     with open(log, 'a') as fh:
         proc = subprocess.Popen(list(map(str, cmd)), cwd=REPO, env=env, stdout=subprocess.PIPE,
                                 stderr=subprocess.STDOUT, text=True)

@@ -15,6 +15,9 @@ import sys
 _M_TRIM_THRESHOLD = -1     # glibc's malloc.h
 _M_MMAP_MAX = -4
 TRIM_THRESHOLD_BYTES = 1 << 30
+# The same two settings as glibc tunables for a child process: set before it starts, they also
+# cover the blocks its imports allocate (MVXNet's step: 2.88 s against 3.07 s set at run time).
+MALLOC_ENV = {'MALLOC_MMAP_MAX_': '0', 'MALLOC_TRIM_THRESHOLD_': str(TRIM_THRESHOLD_BYTES)}
 
 
 def keep_freed_memory() -> bool:
