@@ -142,19 +142,22 @@ def train_and_test(model: str, data: Path, args) -> dict:
 
 
 def train_once(model: str, config, work: Path, data: Path, budget: float, log) -> float:
-    """Train the model unless ``train_done.json`` records a finished training of it (then its
-    minutes are reused and the checkpoint evaluated again); returns the training minutes."""
+    """Train the model unless ``train_done.json`` records a finished training of this config
+    (then its minutes are reused and the checkpoint evaluated again); returns the minutes."""
     done = work / lb.TRAIN_DONE
-    if done.is_file():
+    fingerprint = lb.config_fingerprint(config)
+    recorded = lb.recorded_training(done, fingerprint)
+    if recorded is not None:
         print(f'[{model}] reusing the training recorded in {done}')
-        return json.loads(done.read_text())['train_minutes']
+        return recorded
     train_commit = git_commit(REPO)
     t0 = time.time()
     _run([sys.executable, 'tools/train.py', config, '--work-dir', work / 'train',
           '--data-root', data], log)
     train_min = (time.time() - t0) / 60
     lb.atomic_json(done, {'train_minutes': train_min, 'budget_min': budget,
-                          'data': str(data), 'commit': train_commit})
+                          'data': str(data), 'commit': train_commit,
+                          'config_fingerprint': fingerprint})
     return train_min
 
 

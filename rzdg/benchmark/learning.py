@@ -2,6 +2,7 @@
 (budget config, checkpoint, learning curve) and the summary of one model's run."""
 from __future__ import annotations
 
+import hashlib
 import json
 from pathlib import Path
 
@@ -80,6 +81,29 @@ def write_budget_config(work: Path, config: Path, minutes: float) -> Path:
                     "custom_hooks = [*_base_.custom_hooks, dict(type='TrainBudgetHook', "
                     f"minutes={float(minutes)!r}, fit_schedule=True)]\n")
     return path
+
+
+def config_fingerprint(config: Path) -> str:
+    """A hash of the config as mmengine resolves it (the recipe and its ``_base_`` files): the
+    identity of a training, so a changed recipe is never evaluated with another's weights."""
+    from mmengine.config import Config
+    return hashlib.sha256(Config.fromfile(str(config)).pretty_text.encode()).hexdigest()[:16]
+
+
+def recorded_training(done: Path, fingerprint: str) -> float | None:
+    """The minutes of the training ``done`` records when it trained the config of
+    ``fingerprint``, None when nothing is recorded; a record of another config (or of an
+    unrecorded one) stops the run before anything is written, naming the file."""
+    done = Path(done)
+    if not done.is_file():
+        return None
+    record = json.loads(done.read_text())
+    if record.get('config_fingerprint') != fingerprint:
+        raise SystemExit(
+            f"{done}: records a training of another config (commit {record.get('commit')}, "
+            f"fingerprint {record.get('config_fingerprint', 'unrecorded')}, now {fingerprint}); "
+            f'move {done.parent} aside to train the current recipe (nothing was changed)')
+    return record['train_minutes']
 
 
 def checkpoint_iterations(path: Path) -> int:

@@ -1,6 +1,7 @@
 """The learning benchmark's parts that need no training: budget config, learning curve,
 tables, the CPU guard of tools/train.py and the CPU recipes' relation to the sim ones."""
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -23,6 +24,33 @@ def test_budget_config_inherits_the_recipe(tmp_path):
                                 dict(type='FrozenNormCheckHook'),
                                 dict(type='TrainBudgetHook', minutes=12.5, fit_schedule=True)]
     assert cfg.train_dataloader.batch_size == 4
+
+
+def _budget_config(root, minutes, recipe='configs/pointpillars_rzdg_sim_cpu.py'):
+    root.mkdir(parents=True, exist_ok=True)
+    return lb.write_budget_config(root, recipe, minutes)
+
+
+def test_a_recorded_training_is_reused_only_for_the_config_it_trained(tmp_path):
+    fingerprint = lb.config_fingerprint(_budget_config(tmp_path / 'a', 12.5))
+    # the resolved content is the identity, not where the work dir is
+    assert lb.config_fingerprint(_budget_config(tmp_path / 'moved', 12.5)) == fingerprint
+    done = tmp_path / 'a' / lb.TRAIN_DONE
+    assert lb.recorded_training(done, fingerprint) is None
+    done.write_text(json.dumps({'train_minutes': 3.5, 'commit': 'abc',
+                                'config_fingerprint': fingerprint}))
+    assert lb.recorded_training(done, fingerprint) == 3.5
+    edited = tmp_path / 'edited_recipe.py'    # the recipe with one value changed
+    edited.write_text(f"_base_ = [{str(Path('configs/pointpillars_rzdg_sim_cpu.py').resolve())!r}]"
+                      "\ntrain_dataloader = dict(batch_size=2)\n")
+    for other in (_budget_config(tmp_path / 'budget', 20.0),
+                  _budget_config(tmp_path / 'recipe', 12.5, edited)):
+        with pytest.raises(SystemExit, match='another config'):
+            lb.recorded_training(done, lb.config_fingerprint(other))
+    done.write_text(json.dumps({'train_minutes': 3.5, 'commit': 'abc'}))   # an older record
+    with pytest.raises(SystemExit, match='unrecorded'):
+        lb.recorded_training(done, fingerprint)
+    assert json.loads(done.read_text()) == {'train_minutes': 3.5, 'commit': 'abc'}
 
 
 def test_read_curve_splits_train_and_val_records(tmp_path):
