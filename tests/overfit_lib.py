@@ -158,33 +158,48 @@ def small_pointpillars(cfg):
     return cfg
 
 
-def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=None):
+def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=None,
+                 img_width: int = 64, pts_width: int = 64, sparse_stages: int = 4):
     """MVXNet on the fixture's grid (:func:`shrink_lidar_grid`, the recipe's 0.05 m voxels) with
-    a ResNet-18 / 64-channel FPN image branch whose BN trains, 64-channel point fusion, a sparse
-    encoder ``sparse_width`` channels wide at its first level (mmdet3d's 16), a 64 / 128 SECOND
-    and a 128-channel head on SECONDFPN's ``neck_upsample`` (default the recipe's (2, 4):
-    anchors 4 voxels apart); images at ``scale`` in training and test (the overfit drops the recipe's
+    a ResNet-18 ``img_width`` channels wide at its first stage (mmdet's 64) and a FPN of
+    ``img_width`` channels, whose BN trains; point fusion and SECOND / SECONDFPN
+    ``pts_width`` wide (SECOND ``pts_width`` / 2 ``pts_width``), a sparse encoder
+    ``sparse_width`` channels wide at its first level (mmdet3d's 16) with ``sparse_stages``
+    stages (mmdet3d's 4: the BEV at 1/8 of the voxel grid; 3: at 1/4), and a head of 2
+    ``pts_width`` channels on SECONDFPN's ``neck_upsample`` (default the recipe's (2, 4): anchors
+    4 voxels apart); images at ``scale`` in training and test (the overfit drops the recipe's
     multi-scale resize, so a fixed one takes its place)."""
     def reduce(cfg):
         shrink_lidar_grid(cfg)
         shrink_images(cfg, scale)
         model = cfg.model
         bn = dict(type='BN', requires_grad=True)
-        model.img_backbone.update(depth=18, frozen_stages=-1, norm_cfg=bn, norm_eval=False,
-                                  style='pytorch', init_cfg=None)
-        model.img_neck.update(in_channels=[64, 128, 256, 512], out_channels=64, norm_cfg=bn)
-        model.pts_voxel_encoder.fusion_layer.update(img_channels=64, mid_channels=64,
-                                                    out_channels=64)
+        model.img_backbone.update(depth=18, base_channels=img_width, frozen_stages=-1,
+                                  norm_cfg=bn, norm_eval=False, style='pytorch', init_cfg=None)
+        model.img_neck.update(in_channels=[img_width * 2 ** k for k in range(4)],
+                              out_channels=img_width, norm_cfg=bn)
+        model.pts_voxel_encoder.fusion_layer.update(img_channels=img_width,
+                                                    mid_channels=pts_width,
+                                                    out_channels=pts_width)
         w = sparse_width
-        model.pts_middle_encoder.update(in_channels=64, base_channels=w, output_channels=8 * w,
-                                        encoder_channels=((w,), (2 * w,) * 3, (4 * w,) * 3,
-                                                          (4 * w,) * 3))
-        model.pts_backbone.in_channels = 2 * 8 * w      # the encoder's 2 z cells x channels
-        model.pts_backbone.update(layer_nums=[3, 3], out_channels=[64, 128])
-        model.pts_neck.update(in_channels=[64, 128], out_channels=[64, 64])
-        if neck_upsample is not None:
-            model.pts_neck.upsample_strides = list(neck_upsample)
-        model.pts_bbox_head.update(in_channels=128, feat_channels=128)
+        if sparse_stages not in (3, 4):
+            raise ValueError(f'sparse_stages: 3 or 4, got {sparse_stages}')
+        channels = ((w,), (2 * w,) * 3, (4 * w,) * 3, (4 * w,) * 3)[:sparse_stages]
+        paddings = ((1,), (1, 1, 1), (1, 1, 1), ((0, 1, 1), 1, 1))[:sparse_stages]
+        model.pts_middle_encoder.update(in_channels=pts_width, base_channels=w,
+                                        output_channels=8 * w, encoder_channels=channels,
+                                        encoder_paddings=paddings)
+        # the encoder's z cells (41 -> 21 -> 11 [-> 5], then conv_out's stride 2) x channels
+        model.pts_backbone.in_channels = (2 if sparse_stages == 4 else 5) * 8 * w
+        upsample = neck_upsample
+        if sparse_stages == 3 and upsample is None:
+            upsample = (1, 2)            # the head stays 4 voxels (0.2 m) apart
+        model.pts_backbone.update(layer_nums=[3, 3], out_channels=[pts_width, 2 * pts_width])
+        model.pts_neck.update(in_channels=[pts_width, 2 * pts_width],
+                              out_channels=[pts_width, pts_width])
+        if upsample is not None:
+            model.pts_neck.upsample_strides = list(upsample)
+        model.pts_bbox_head.update(in_channels=2 * pts_width, feat_channels=2 * pts_width)
         train = innermost(cfg.train_dataloader.dataset)
         if not any(step['type'] in ('Resize', 'RandomResize') for step in train.pipeline):
             at = next(k for k, step in enumerate(train.pipeline)

@@ -60,6 +60,12 @@ def main(argv=None) -> int:
                    help="MVXNet: train on labels with l and w swapped (the test keeps the true ones)")
     p.add_argument('--neck-upsample', type=int, nargs=2,
                    help="MVXNet: SECONDFPN's upsample strides (default the recipe's, 2 4)")
+    p.add_argument('--img-width', type=int, default=64,
+                   help="MVXNet: the image ResNet-18's first-stage width and the FPN's (mmdet's 64)")
+    p.add_argument('--pts-width', type=int, default=64,
+                   help="MVXNet: point fusion and SECOND / SECONDFPN width (64)")
+    p.add_argument('--sparse-stages', type=int, default=4, choices=(3, 4),
+                   help="MVXNet: sparse encoder stages (mmdet3d's 4; 3 puts its BEV at 1/4)")
     p.add_argument('--anchors', choices=('recipe', 'three_sizes'), default='recipe',
                    help="MVXNet: the recipe's beacon and mean barrier anchors, or PointPillars' "
                         "three sizes matched against every class")
@@ -96,12 +102,16 @@ def main(argv=None) -> int:
     if args.model == 'mvxnet':
         name = (f'mvxnet_{args.scale[0]}x{args.scale[1]}_lr{args.lr:g}_{args.iters}'
                 f'_s{args.sparse_width}_u{"".join(map(str, args.neck_upsample or ("recipe",)))}'
+                + (f'_i{args.img_width}' if args.img_width != 64 else '')
+                + (f'_p{args.pts_width}' if args.pts_width != 64 else '')
+                + (f'_st{args.sparse_stages}' if args.sparse_stages != 4 else '')
                 + ('_threesizes' if args.anchors == 'three_sizes' else '')
                 + (f'_{args.break_labels}' if args.break_labels else ''))
         work = work_root / name
         from overfit_lib import write_swapped_length_width
         train_ann = write_swapped_length_width(args.fixture) if args.break_labels else None
-        reduce = small_mvxnet(tuple(args.scale), args.sparse_width, args.neck_upsample)
+        reduce = small_mvxnet(tuple(args.scale), args.sparse_width, args.neck_upsample,
+                              args.img_width, args.pts_width, args.sparse_stages)
         if args.anchors == 'three_sizes':
             reduce = three_anchor_sizes(reduce)
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
@@ -111,7 +121,9 @@ def main(argv=None) -> int:
         report = dict(command=command, commit=git_commit(REPO), machine=machine_description(),
                       fixture_seed=0, model='mvxnet', iters=args.iters, lr=args.lr,
                       scale=list(args.scale), sparse_width=args.sparse_width,
-                      neck_upsample=args.neck_upsample, anchors=args.anchors,
+                      neck_upsample=args.neck_upsample, img_width=args.img_width,
+                      pts_width=args.pts_width, sparse_stages=args.sparse_stages,
+                      anchors=args.anchors,
                       break_labels=args.break_labels,
                       train_s=metrics['train_s'],
                       matched_iou3d_0_5=matched_share(args.fixture, pred),

@@ -36,8 +36,10 @@ model = dict(
         init_cfg=dict(type='Pretrained', checkpoint=pretrained_img) if pretrained_img else None),
     img_neck=dict(type='mmdet.FPN', in_channels=[256, 512, 1024, 2048], out_channels=256,
                   norm_cfg=img_norm, num_outs=5),
+    # mmdet3d's DynamicVFE, mapping voxels back to points without a canvas of the whole grid
+    # (rzdg/models/dynamic_vfe.py; same weights)
     pts_voxel_encoder=dict(
-        type='DynamicVFE', in_channels=4, feat_channels=[64, 64], with_distance=False,
+        type='LookupDynamicVFE', in_channels=4, feat_channels=[64, 64], with_distance=False,
         voxel_size=voxel_size, with_cluster_center=True, with_voxel_center=True,
         point_cloud_range=fusion_range,
         fusion_layer=dict(type='PointFusion', img_channels=256, pts_channels=64,
