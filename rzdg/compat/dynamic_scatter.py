@@ -12,6 +12,15 @@ import torch
 _REDUCTIONS = {'max': 'amax', 'mean': 'mean', 'sum': 'sum'}
 
 
+def row_keys(coors: torch.Tensor, extent) -> torch.Tensor:
+    """One int64 per row of non-negative integer coordinates below ``extent`` (per column),
+    row-major, so the keys sort as the rows do lexicographically."""
+    key = torch.zeros(coors.shape[0], dtype=torch.int64, device=coors.device)
+    for column, size in zip(coors.to(torch.int64).unbind(1), torch.as_tensor(extent).tolist()):
+        key = key * size + column
+    return key
+
+
 def unique_rows(coors: torch.Tensor):
     """``torch.unique(coors, dim=0, return_inverse=True)`` for non-negative integer rows, via
     one int64 key per row (row-major, so the keys sort as the rows do): ``unique(dim=0)``
@@ -23,10 +32,7 @@ def unique_rows(coors: torch.Tensor):
     extent = rows.amax(dim=0) + 1
     if float(torch.prod(extent.to(torch.float64))) >= 2.0 ** 62:
         return torch.unique(coors, dim=0, return_inverse=True)
-    key = torch.zeros(rows.shape[0], dtype=torch.int64)
-    for column, size in zip(rows.unbind(1), extent.tolist()):
-        key = key * size + column
-    unique_keys, inverse = torch.unique(key, return_inverse=True)
+    unique_keys, inverse = torch.unique(row_keys(rows, extent), return_inverse=True)
     first = torch.full((unique_keys.shape[0],), rows.shape[0], dtype=torch.int64)
     first = first.scatter_reduce(0, inverse, torch.arange(rows.shape[0]), 'amin')
     return coors[first], inverse

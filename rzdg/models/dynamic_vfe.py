@@ -12,13 +12,7 @@ import torch
 from mmdet3d.models.voxel_encoders import DynamicVFE
 from mmdet3d.registry import MODELS
 
-
-def row_keys(coors: torch.Tensor, extent: torch.Tensor) -> torch.Tensor:
-    """One int64 per (batch, z, y, x) row, ordered as the rows sort lexicographically."""
-    key = torch.zeros(coors.shape[0], dtype=torch.int64, device=coors.device)
-    for column, size in zip(coors.to(torch.int64).unbind(1), extent.tolist()):
-        key = key * size + column
-    return key
+from rzdg.compat.dynamic_scatter import row_keys
 
 
 @MODELS.register_module()
