@@ -3,6 +3,8 @@ import os
 from pathlib import Path
 
 os.environ.setdefault('MPLBACKEND', 'Agg')
+# config dumps unformatted (rzdg/apis/config.py): yapf took 44 % of a two-iteration training
+os.environ.setdefault('RZDG_PLAIN_CONFIG_DUMPS', '1')
 
 import time  # noqa: E402
 

@@ -159,16 +159,19 @@ def small_pointpillars(cfg):
 
 
 def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=None,
-                 img_width: int = 64, pts_width: int = 64, sparse_stages: int = 4):
+                 img_width: int = 64, pts_width: int = 64, sparse_stages: int = 4,
+                 bev_strides=(1, 2)):
     """MVXNet on the fixture's grid (:func:`shrink_lidar_grid`, the recipe's 0.05 m voxels) with
     a ResNet-18 ``img_width`` channels wide at its first stage (mmdet's 64) and a FPN of
     ``img_width`` channels, whose BN trains; point fusion and SECOND / SECONDFPN
     ``pts_width`` wide (SECOND ``pts_width`` / 2 ``pts_width``), a sparse encoder
     ``sparse_width`` channels wide at its first level (mmdet3d's 16) with ``sparse_stages``
-    stages (mmdet3d's 4: the BEV at 1/8 of the voxel grid; 3: at 1/4), and a head of 2
-    ``pts_width`` channels on SECONDFPN's ``neck_upsample`` (default the recipe's (2, 4): anchors
-    4 voxels apart); images at ``scale`` in training and test (the overfit drops the recipe's
-    multi-scale resize, so a fixed one takes its place)."""
+    stages (mmdet3d's 4: the BEV at 1/8 of the voxel grid; 3: at 1/4), a SECOND of one level
+    of 3 blocks per ``bev_strides`` entry (the recipe's (1, 2); (2, 2, 2) adds a coarser level
+    for context), and a head of ``len(bev_strides) * pts_width`` channels on SECONDFPN's
+    ``neck_upsample`` (default: every level back to 1/4 of the voxel grid, anchors 4 voxels
+    apart as in the recipe); images at ``scale`` in training and test (the overfit drops the
+    recipe's multi-scale resize, so a fixed one takes its place)."""
     def reduce(cfg):
         shrink_lidar_grid(cfg)
         shrink_images(cfg, scale)
@@ -191,15 +194,20 @@ def small_mvxnet(scale=(320, 180), sparse_width: int = 16, neck_upsample=None,
                                         encoder_paddings=paddings)
         # the encoder's z cells (41 -> 21 -> 11 [-> 5], then conv_out's stride 2) x channels
         model.pts_backbone.in_channels = (2 if sparse_stages == 4 else 5) * 8 * w
+        levels = len(bev_strides)
+        widths = [pts_width * min(2 ** k, 2) for k in range(levels)]
         upsample = neck_upsample
-        if sparse_stages == 3 and upsample is None:
-            upsample = (1, 2)            # the head stays 4 voxels (0.2 m) apart
-        model.pts_backbone.update(layer_nums=[3, 3], out_channels=[pts_width, 2 * pts_width])
-        model.pts_neck.update(in_channels=[pts_width, 2 * pts_width],
-                              out_channels=[pts_width, pts_width])
-        if upsample is not None:
-            model.pts_neck.upsample_strides = list(upsample)
-        model.pts_bbox_head.update(in_channels=2 * pts_width, feat_channels=2 * pts_width)
+        if upsample is None:             # each level's stride back to 4 voxels (the recipe's)
+            stride, upsample = 2 ** (sparse_stages - 1), []
+            for s in bev_strides:
+                stride *= s
+                upsample.append(stride // 4)
+        model.pts_backbone.update(layer_nums=[3] * levels, layer_strides=list(bev_strides),
+                                  out_channels=widths)
+        model.pts_neck.update(in_channels=widths, out_channels=[pts_width] * levels,
+                              upsample_strides=list(upsample))
+        model.pts_bbox_head.update(in_channels=levels * pts_width,
+                                   feat_channels=levels * pts_width)
         train = innermost(cfg.train_dataloader.dataset)
         if not any(step['type'] in ('Resize', 'RandomResize') for step in train.pipeline):
             at = next(k for k, step in enumerate(train.pipeline)

@@ -2,11 +2,18 @@
 with a dataset root, ``--cfg-options``-style overrides, a work dir and the launcher applied."""
 from __future__ import annotations
 
+import os
 import os.path as osp
 
 from mmengine.config import Config
 
 from rzdg.utils.config import innermost_dataset, set_data_root
+
+# mmengine formats each dump of a config (the work dir's copy, the log, every checkpoint's
+# meta) with yapf, ~1.1 s a dump and 5-8 dumps a run: 44 % of the suite's two-iteration
+# trainings. With RZDG_PLAIN_CONFIG_DUMPS=1 the dumps stay unformatted (the same valid Python,
+# one line per top-level key); the test suite sets it (tests/conftest.py)
+PLAIN_DUMPS_ENV = 'RZDG_PLAIN_CONFIG_DUMPS'
 
 
 def load_config(config, data_root=None, cfg_options: dict | None = None, work_dir=None,
@@ -15,6 +22,10 @@ def load_config(config, data_root=None, cfg_options: dict | None = None, work_di
     ``cfg_options`` (``key=value`` overrides, as mmengine's ``DictAction`` parses them), the
     work dir (default ``./work_dirs/<config name>``) and the launcher applied."""
     cfg = Config.fromfile(str(config))
+    if os.environ.get(PLAIN_DUMPS_ENV, '') == '1':
+        # Config.fromfile(format_python_code=False) is lost on non-lazy files (mmengine 0.10.7)
+        cfg = Config(cfg.to_dict(), cfg_text=cfg.text, filename=cfg.filename,
+                     env_variables=cfg.env_variables, format_python_code=False)
     cfg.launcher = launcher
     if data_root is not None:
         set_data_root(cfg, str(data_root))

@@ -46,7 +46,10 @@ class FiniteOptimWrapper(OptimWrapper):
     def step(self, **kwargs) -> None:
         grads = [p.grad for group in self.optimizer.param_groups for p in group['params']
                  if p.grad is not None]
-        if grads and not all(torch.isfinite(g).all() for g in grads):
+        # one norm over all gradients is NaN / inf iff one of them is (or its square sum
+        # overflows float32 beyond 1e38: no usable update either); a check per tensor cost
+        # the reduced MVXNet 30 ms of a 0.5 s CPU step
+        if grads and not torch.isfinite(torch.nn.utils.get_total_norm(grads)):
             self._skip('gradient')
             return
         super().step(**kwargs)

@@ -64,3 +64,20 @@ def test_a_diverged_model_stops_the_run(tmp_path):
             _run(tmp_path / 'diverged', guarded=True, max_consecutive=4)
     finally:
         BAD = keep
+
+
+@pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf])
+def test_a_non_finite_gradient_in_any_tensor_skips_the_step(bad):
+    from rzdg.engine import FiniteOptimWrapper
+    params = [torch.nn.Parameter(torch.ones(3)) for _ in range(4)]
+    wrapper = FiniteOptimWrapper(torch.optim.SGD(params, lr=0.5))
+    for p in params:
+        p.grad = torch.ones(3)
+    params[2].grad[1] = bad                      # one value of one tensor
+    wrapper.step()
+    assert wrapper.skipped == 1 and wrapper.last_skipped
+    assert all(torch.equal(p, torch.ones(3)) for p in params)
+    params[2].grad[1] = 1.0
+    wrapper.step()
+    assert wrapper.skipped == 1
+    assert all(torch.equal(p, torch.full((3,), 0.5)) for p in params)

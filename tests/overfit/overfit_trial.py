@@ -66,6 +66,8 @@ def main(argv=None) -> int:
                    help="MVXNet: point fusion and SECOND / SECONDFPN width (64)")
     p.add_argument('--sparse-stages', type=int, default=4, choices=(3, 4),
                    help="MVXNet: sparse encoder stages (mmdet3d's 4; 3 puts its BEV at 1/4)")
+    p.add_argument('--bev-strides', type=int, nargs='+', default=(1, 2),
+                   help="MVXNet: SECOND's level strides (the recipe's 1 2; the test's 2 2 2)")
     p.add_argument('--anchors', choices=('recipe', 'three_sizes'), default='recipe',
                    help="MVXNet: the recipe's beacon and mean barrier anchors, or PointPillars' "
                         "three sizes matched against every class")
@@ -105,13 +107,16 @@ def main(argv=None) -> int:
                 + (f'_i{args.img_width}' if args.img_width != 64 else '')
                 + (f'_p{args.pts_width}' if args.pts_width != 64 else '')
                 + (f'_st{args.sparse_stages}' if args.sparse_stages != 4 else '')
+                + (f'_b{"".join(map(str, args.bev_strides))}'
+                   if tuple(args.bev_strides) != (1, 2) else '')
                 + ('_threesizes' if args.anchors == 'three_sizes' else '')
                 + (f'_{args.break_labels}' if args.break_labels else ''))
         work = work_root / name
         from overfit_lib import write_swapped_length_width
         train_ann = write_swapped_length_width(args.fixture) if args.break_labels else None
         reduce = small_mvxnet(tuple(args.scale), args.sparse_width, args.neck_upsample,
-                              args.img_width, args.pts_width, args.sparse_stages)
+                              args.img_width, args.pts_width, args.sparse_stages,
+                              tuple(args.bev_strides))
         if args.anchors == 'three_sizes':
             reduce = three_anchor_sizes(reduce)
         metrics = run_overfit('configs/mvxnet_rzdg_sim_cpu.py', args.fixture, work,
@@ -123,7 +128,7 @@ def main(argv=None) -> int:
                       scale=list(args.scale), sparse_width=args.sparse_width,
                       neck_upsample=args.neck_upsample, img_width=args.img_width,
                       pts_width=args.pts_width, sparse_stages=args.sparse_stages,
-                      anchors=args.anchors,
+                      bev_strides=list(args.bev_strides), anchors=args.anchors,
                       break_labels=args.break_labels,
                       train_s=metrics['train_s'],
                       matched_iou3d_0_5=matched_share(args.fixture, pred),
