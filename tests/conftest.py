@@ -19,11 +19,15 @@ def pytest_sessionstart(session):
 
 
 def pytest_collection_modifyitems(config, items):
-    """The slow (overfit) tests first, in their files' order: with ``make test``'s
-    ``--dist loadfile --no-loadscope-reorder`` the workers start on the longest files and the
-    short ones fill in around them, instead of the longest starting last (xdist's default
-    orders files by their number of tests, and an overfit file has one or two)."""
-    items.sort(key=lambda item: item.get_closest_marker('slow') is None)
+    """The slow (overfit) tests first, longest first by their ``slow`` marker's ``expected_s``
+    (a recent ``make test``'s training seconds): with ``make test``'s ``--dist loadfile
+    --no-loadscope-reorder`` the two workers take the longest files first and the short ones
+    fill in around them (xdist's default orders files by their number of tests, and an
+    overfit file has one or two, so the longest started last)."""
+    def cost(item):
+        slow = item.get_closest_marker('slow')
+        return (slow is None, -(slow.kwargs.get('expected_s', 0) if slow else 0))
+    items.sort(key=cost)                # stable: a file's tests stay together, in order
 
 
 def pytest_runtest_logreport(report):

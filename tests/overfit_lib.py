@@ -227,6 +227,20 @@ def seg_overfit_frames(root: Path, frames=('000012', '000013')) -> Path:
     return path
 
 
+def segmenter_overfit(config: str, reducer, root: Path, work_dir: Path, iterations: int,
+                      lr: float, record_property) -> dict:
+    """A segmenter overfit (test_overfit_segformer.py, test_overfit_deeplab.py): ``reducer`` at
+    320x180 on the two overfit frames, ``lr`` dropped 10x at 75 %; its IoUs recorded for
+    ``make test RECORD=1`` and returned with tools/test.py's other metrics."""
+    seg_overfit_frames(root)
+    metrics = run_overfit(config, root, work_dir, iterations, lr=lr, decay_at=0.75,
+                          reduce=reducer((320, 180), overfit_break()))
+    record_property('rzdg_measured', {k: round(float(metrics[k]), 2) for k in
+                                      ('mIoU', 'IoU.road_beacon', 'IoU.barrier', 'train_s')
+                                      if k in metrics})
+    return metrics
+
+
 def small_segmenter(scale=(640, 360), broken: str = ''):
     """Train and test at ``scale`` (the masks are scored at native size), batch 2 of the two
     overfit frames, no padding to the recipe's crop; ``broken='seg_zero_label'`` trains on

@@ -12,7 +12,9 @@ import pytest
 from overfit_lib import (matched_share, overfit_break, run_overfit, small_pointpillars,
                          write_swapped_length_width)
 
-pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"` skips it
+# minutes of training: `pytest -m "not slow"` skips it; expected_s orders the slow files
+# (tests/conftest.py)
+pytestmark = pytest.mark.slow(expected_s=265)
 
 BREAK = overfit_break()
 

@@ -22,7 +22,9 @@ from overfit_lib import (CLASSES, detections_per_gt, matched_share, overfit_brea
                          small_mvxnet, write_swapped_length_width)
 
 BREAK = overfit_break()
-pytestmark = pytest.mark.slow      # minutes of training: `pytest -m "not slow"` skips it
+# minutes of training: `pytest -m "not slow"` skips it; expected_s orders the slow files
+# (tests/conftest.py)
+pytestmark = pytest.mark.slow(expected_s=280)
 
 # Measured with tests/overfit/overfit_trial.py (benchmarks/results/mvxnet_overfit_trials.json,
 # two one-thread runs side by side, as in `make test`): 700 iterations matched 96.5 % / 93.5 %,
