@@ -5,6 +5,11 @@ from pathlib import Path
 os.environ.setdefault('MPLBACKEND', 'Agg')
 # config dumps unformatted (rzdg/apis/config.py): yapf took 44 % of a two-iteration training
 os.environ.setdefault('RZDG_PLAIN_CONFIG_DUMPS', '1')
+if os.environ.get('PYTEST_XDIST_WORKER'):
+    # `make test` runs two pytest-xdist workers on the 2 cores: one thread each, and in every
+    # process a test starts (two threads per worker oversubscribe the cores and thrash)
+    os.environ.setdefault('OMP_NUM_THREADS', '1')
+    os.environ.setdefault('MKL_NUM_THREADS', '1')
 
 import time  # noqa: E402
 
@@ -67,17 +72,29 @@ def _mmdet3d_scope():
         yield
 
 
+@pytest.fixture(autouse=True, scope='session')
+def _one_torch_thread_per_worker():
+    """One torch thread per pytest-xdist worker from the session's start: a function-scoped
+    setting came after the module fixtures, so each worker's first overfit training (a module
+    fixture) ran on two threads beside the other worker's (at c02c1a6 the MVXNet and
+    PointPillars overfits trained 895 s and 454 s instead of ~265 s and ~190 s)."""
+    if os.environ.get('PYTEST_XDIST_WORKER'):
+        try:
+            import torch
+        except ImportError:
+            pass
+        else:
+            torch.set_num_threads(1)
+    yield
+
+
 @pytest.fixture(autouse=True)
-def _torch_threads():
+def _torch_seed():
     try:
         import torch
     except ImportError:
         yield
         return
-    if os.environ.get('PYTEST_XDIST_WORKER'):
-        # `make test` runs two pytest-xdist workers on the 2 cores: one torch thread each
-        # (two threads per worker oversubscribe the cores and thrash)
-        torch.set_num_threads(1)
     torch.manual_seed(0)
     yield
 
