@@ -10,6 +10,11 @@ if os.environ.get('PYTEST_XDIST_WORKER'):
     # process a test starts (two threads per worker oversubscribe the cores and thrash)
     os.environ.setdefault('OMP_NUM_THREADS', '1')
     os.environ.setdefault('MKL_NUM_THREADS', '1')
+    # numba's parallel kernels (mmdet3d's KITTI eval) run on GNU OpenMP with a thread per core
+    # and leave torch at that many threads (omp_set_num_threads): every training after an
+    # evaluation ran on two threads per worker, and a step measured in a forked child
+    # (rzdg/utils/step_cost.py) hung in libgomp's barrier (its pool does not survive a fork)
+    os.environ.setdefault('NUMBA_NUM_THREADS', '1')
 
 import time  # noqa: E402
 

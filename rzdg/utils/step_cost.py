@@ -125,7 +125,10 @@ def measure_in_child(cfg, batch: int, iters: int, work_dir=None, warmup: bool = 
                      by_module: bool = False) -> dict:
     """:func:`measure_train_step` of ``cfg`` in a forked child process (it inherits this
     process's imports: no second start-up; ``cfg`` here stays unchanged); raises
-    :class:`StepMeasurementError` if it fails or is killed."""
+    :class:`StepMeasurementError` if it fails or is killed. Fork before any OpenMP region of
+    more than one thread ran here (torch's, or numba's parallel kernels such as mmdet3d's
+    KITTI evaluation): GNU libgomp's thread pool does not survive a fork, and the child hangs
+    in its first parallel region (tools/train.py measures before anything else runs)."""
     context = multiprocessing.get_context('fork')
     with tempfile.TemporaryDirectory(prefix='rzdg_step_') as tmp:
         work_dir = Path(work_dir or tmp)
