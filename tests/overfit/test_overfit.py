@@ -14,7 +14,7 @@ from overfit_lib import (matched_share, overfit_break, run_overfit, small_pointp
 
 # minutes of training: `pytest -m "not slow"` skips it; expected_s orders the slow files
 # (tests/conftest.py)
-pytestmark = pytest.mark.slow(expected_s=265)
+pytestmark = pytest.mark.slow(expected_s=90)
 
 BREAK = overfit_break()
 

@@ -16,7 +16,7 @@ from overfit_lib import segmenter_overfit, small_deeplab
 
 # minutes of training: `pytest -m "not slow"` skips it; expected_s (a recent `make test`'s
 # training seconds) orders the slow files longest first (tests/conftest.py)
-pytestmark = pytest.mark.slow(expected_s=245)
+pytestmark = pytest.mark.slow(expected_s=140)
 
 # One thread, 2026-12-24: the rate is the lever (SGD, IoU beacon / barrier at 600 iterations:
 # lr 1e-2 0.0 / 53.7, 0.1 74.5 / 80.0, 0.4 81.2 / 85.7, 0.8 91.0 / 89.7; 1,000 at 0.1

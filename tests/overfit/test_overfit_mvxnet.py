@@ -24,7 +24,7 @@ from overfit_lib import (CLASSES, detections_per_gt, matched_share, overfit_brea
 BREAK = overfit_break()
 # minutes of training: `pytest -m "not slow"` skips it; expected_s orders the slow files
 # (tests/conftest.py)
-pytestmark = pytest.mark.slow(expected_s=280)
+pytestmark = pytest.mark.slow(expected_s=195)
 
 # Measured with tests/overfit/overfit_trial.py (benchmarks/results/mvxnet_overfit_trials.json,
 # two one-thread runs side by side, as in `make test`): 700 iterations matched 96.5 % / 93.5 %,

@@ -15,7 +15,7 @@ from overfit_lib import segmenter_overfit, small_segmenter
 
 # minutes of training: `pytest -m "not slow"` skips it; expected_s (a recent `make test`'s
 # training seconds) orders the slow files longest first (tests/conftest.py)
-pytestmark = pytest.mark.slow(expected_s=130)
+pytestmark = pytest.mark.slow(expected_s=80)
 
 # SegFormer-B0 at 320x180, 200 iterations, lr 6e-4 dropped 10x at 75 %, seed 0: mIoU 92.6 on the
 # two frames (barrier IoU 90.6); 300 iterations at a constant rate gave 92.4 (barrier 90.2); the

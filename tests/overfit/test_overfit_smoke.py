@@ -21,7 +21,7 @@ BREAK = overfit_break()
 # in `make test` (#19): 189 s on one thread (2026-12-24, APBEV 55.9 / 59.1) since each fixture
 # frame goes through the pipeline once (MemoRepeatDataset) and glibc keeps freed tensor memory
 # mapped (rzdg/utils/cpu_malloc.py); before, 434 s put the suite over 10 min
-pytestmark = pytest.mark.slow(expected_s=265)    # orders the slow files (tests/conftest.py)
+pytestmark = pytest.mark.slow(expected_s=180)    # orders the slow files (tests/conftest.py)
 
 # DLA-34 levels 4 ... 128 wide (GN of 4 groups), batch 2, Adam lr 5e-3 annealed to 0 by a
 # cosine, seed 0, one thread. Measured with tests/overfit/overfit_trial.py
