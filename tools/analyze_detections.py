@@ -1,7 +1,8 @@
 """Detection-error analysis of a detector's per-frame KITTI result files against a split's GT.
 
     python tools/analyze_detections.py --data ROOT --pred DIR [--split val] --json OUT \
-        [--png OUT] [--match-m 0.5] [--iou 0.5] [--score-thresholds 0.1,0.2,0.3,0.5]
+        [--png OUT] [--match-m 0.5] [--iou 0.5] [--score-thresholds 0.1,0.2,0.3,0.5] \
+        [--learning-json benchmarks/results/learning.json --model mvxnet --variant default]
 
 ``DIR`` is what ``tools/test.py`` writes (``<work_dir>/predictions``: one ``<frame>.txt`` per
 frame of the split, 16 columns). Recall by range / occlusion / LiDAR points per class and
@@ -35,7 +36,16 @@ def parse_args(argv=None):
                    help='second matching at 3D IoU >= this (0: skip it)')
     p.add_argument('--score-thresholds', default=','.join(f'{t:g}' for t in SCORE_THRESHOLDS))
     p.add_argument('--no-progress', action='store_true')
-    return p.parse_args(argv)
+    p.add_argument('--learning-json', type=Path,
+                   help="also summarise the report under MODEL's detection_errors in this "
+                        "learning.json (benchmarks/results/learning.json), with #20's target")
+    p.add_argument('--model', help='the learning.json entry (with --learning-json)')
+    p.add_argument('--variant', default='default',
+                   help='name of this analysis in the entry (e.g. no_image)')
+    args = p.parse_args(argv)
+    if args.learning_json is not None and not args.model:
+        p.error('--learning-json needs --model')
+    return args
 
 
 def main(argv=None) -> int:
@@ -57,6 +67,10 @@ def main(argv=None) -> int:
         command=' '.join(['python', 'tools/analyze_detections.py', *(argv or sys.argv[1:])]),
         **detection_error_report(frames, matchers, thresholds))
     atomic_dump_json(args.json, report)
+    if args.learning_json is not None:
+        from rzdg.benchmark.learning import merge_detection_errors
+        merge_detection_errors(args.learning_json, args.model, args.variant, report,
+                               str(args.json))
     centre = report['matchings'][matchers[0].name]
     for cls, rows in centre['summary'].items():
         print(cls, ' '.join(f'R@{t}={r["recall"]}' for t, r in rows.items()))

@@ -238,6 +238,64 @@ def merge_geo(path: Path, model: str, geo: dict, meta: dict):
     atomic_json(path, results)
 
 
+def detector_target(models: dict, model: str, reference: str = 'pointpillars',
+                    floor: float = 50.0) -> dict:
+    """#20's target for a detector entry of learning.json's ``models``: per class, mod AP3D at
+    least the ``reference`` entry's current one and at least ``floor``."""
+    ref = models[reference]
+    reached = models[model]['AP3D_moderate']
+    bar = {cls: max(float(ap), floor) for cls, ap in ref['AP3D_moderate'].items()}
+    return dict(metric='AP3D_moderate', reference=reference,
+                reference_train_commit=ref.get('train_commit'), floor=floor, bar=bar,
+                reached={cls: float(reached[cls]) for cls in bar},
+                met=all(float(reached[cls]) >= bar[cls] for cls in bar))
+
+
+def error_summary(report: dict, threshold: str = '0.1') -> dict:
+    """The lines of a detection-error report (tools/analyze_detections.py) that say where a
+    detector falls short: per matching and class, recall at the ``threshold`` score, overall
+    and by range band, the TP centre error (ATE) and the highest score bin a TP reached; recall
+    per barrier kind (``barrier/<kind>``) too."""
+    out = {}
+    for matching, rows in report['matchings'].items():
+        per_class = {}
+        for cls in CLASSES:
+            recall = rows['recall'][cls]
+            tp_hist = rows['score_histograms'][cls]['tp']
+            edges = rows['score_histograms']['edges']
+            top = max((k for k, n in enumerate(tp_hist) if n), default=None)
+            per_class[cls] = dict(
+                gt=recall['all']['n'], recall=recall['all']['recall'][threshold],
+                recall_by_range_m={band: r['recall'][threshold]
+                                   for band, r in recall['by_range_m'].items()},
+                ate_m=rows['tp_errors'][cls][threshold]['ate_m']['mean'],
+                top_tp_score=None if top is None else [edges[top], edges[top + 1]])
+        per_class['barrier_kinds'] = {kind.split('/', 1)[1]: r['all']['recall'][threshold]
+                                      for kind, r in rows['recall'].items() if '/' in kind}
+        out[matching] = per_class
+    return dict(score_threshold=float(threshold), matchings=out)
+
+
+def merge_detection_errors(path: Path, model: str, variant: str, report: dict,
+                           report_file: str) -> None:
+    """Put a detection-error report's summary (:func:`error_summary`) under the model's
+    ``detection_errors[variant]`` in the committed results JSON, and, for a detector other than
+    PointPillars, its :func:`detector_target`: the entry then says by how much and where it
+    falls short."""
+    path = Path(path)
+    results = json.loads(path.read_text())
+    models = results.get('models', {})
+    if model not in models:
+        raise KeyError(f'{path}: no {model} entry to add the detection errors of')
+    entry = models[model]
+    entry.setdefault('detection_errors', {})[variant] = dict(
+        file=report_file, commit=report.get('commit'), pred_dir=report.get('pred_dir'),
+        **error_summary(report))
+    if model != 'pointpillars' and 'AP3D_moderate' in entry and 'pointpillars' in models:
+        entry['target'] = detector_target(models, model)
+    atomic_json(path, results)
+
+
 def merge_results(path: Path, summary: dict, meta: dict):
     """Merge ``summary`` into the committed results JSON: each model's entry carries the run's
     seed, commit, machine and command, so entries from separate runs stay attributable."""
