@@ -3,7 +3,7 @@ import os
 from pathlib import Path
 
 os.environ.setdefault('MPLBACKEND', 'Agg')
-# config dumps unformatted (rzdg/apis/config.py): yapf took 44 % of a two-iteration training
+# config dumps unformatted (rzdg/apis/config.py): yapf took a third of a two-iteration training
 os.environ.setdefault('RZDG_PLAIN_CONFIG_DUMPS', '1')
 if os.environ.get('PYTEST_XDIST_WORKER'):
     # `make test` runs two pytest-xdist workers on the 2 cores: one thread each, and in every

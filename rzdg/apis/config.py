@@ -10,9 +10,9 @@ from mmengine.config import Config
 from rzdg.utils.config import innermost_dataset, set_data_root
 
 # mmengine formats each dump of a config (the work dir's copy, the log, every checkpoint's
-# meta) with yapf, ~1.1 s a dump and 5-8 dumps a run: 44 % of the suite's two-iteration
-# trainings. With RZDG_PLAIN_CONFIG_DUMPS=1 the dumps stay unformatted (the same valid Python,
-# one line per top-level key); the test suite sets it (tests/conftest.py)
+# meta) with yapf, ~1.1 s a dump and 5-8 dumps a run: a third of the suite's two-iteration
+# trainings (67 -> 45 s). With RZDG_PLAIN_CONFIG_DUMPS=1 the dumps stay unformatted (the same
+# valid Python, loading back to the same config); the test suite sets it (tests/conftest.py)
 PLAIN_DUMPS_ENV = 'RZDG_PLAIN_CONFIG_DUMPS'
 
 
