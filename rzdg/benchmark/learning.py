@@ -226,16 +226,24 @@ def geo_test_args(model: str, data: Path) -> list[str]:
     return ['--ann-file', infos.name, '--format-only']
 
 
+def update_entry(path: Path, model: str, what: str, update) -> None:
+    """``update(entry, models)`` on one model's entry of the committed results JSON, written
+    back atomically; a missing entry is a KeyError naming the file and ``what`` was wanted."""
+    path = Path(path)
+    results = json.loads(path.read_text())
+    models = results.get('models', {})
+    if model not in models:
+        raise KeyError(f'{path}: no {model} entry to {what}')
+    update(models[model], models)
+    atomic_json(path, results)
+
+
 def merge_geo(path: Path, model: str, geo: dict, meta: dict):
     """Replace one model's geo rows in the committed results JSON, keeping its training and
     AP entries; ``meta`` (seed, commit, machine, command, config, weights) goes to
     ``geo_run``."""
-    path = Path(path)
-    results = json.loads(path.read_text())
-    if model not in results.get('models', {}):
-        raise KeyError(f'{path}: no {model} entry to re-measure the geo rows of')
-    results['models'][model].update(geo=geo, geo_run=meta)
-    atomic_json(path, results)
+    update_entry(path, model, 're-measure the geo rows of',
+                 lambda entry, _: entry.update(geo=geo, geo_run=meta))
 
 
 def detector_target(models: dict, model: str, reference: str = 'pointpillars',
@@ -259,10 +267,10 @@ def error_summary(report: dict, threshold: str = '0.1') -> dict:
     out = {}
     for matching, rows in report['matchings'].items():
         per_class = {}
+        edges = rows['score_histograms']['edges']
         for cls in CLASSES:
             recall = rows['recall'][cls]
             tp_hist = rows['score_histograms'][cls]['tp']
-            edges = rows['score_histograms']['edges']
             top = max((k for k, n in enumerate(tp_hist) if n), default=None)
             per_class[cls] = dict(
                 gt=recall['all']['n'], recall=recall['all']['recall'][threshold],
@@ -282,18 +290,13 @@ def merge_detection_errors(path: Path, model: str, variant: str, report: dict,
     ``detection_errors[variant]`` in the committed results JSON, and, for a detector other than
     PointPillars, its :func:`detector_target`: the entry then says by how much and where it
     falls short."""
-    path = Path(path)
-    results = json.loads(path.read_text())
-    models = results.get('models', {})
-    if model not in models:
-        raise KeyError(f'{path}: no {model} entry to add the detection errors of')
-    entry = models[model]
-    entry.setdefault('detection_errors', {})[variant] = dict(
-        file=report_file, commit=report.get('commit'), pred_dir=report.get('pred_dir'),
-        **error_summary(report))
-    if model != 'pointpillars' and 'AP3D_moderate' in entry and 'pointpillars' in models:
-        entry['target'] = detector_target(models, model)
-    atomic_json(path, results)
+    def update(entry, models):
+        entry.setdefault('detection_errors', {})[variant] = dict(
+            file=report_file, commit=report.get('commit'), pred_dir=report.get('pred_dir'),
+            **error_summary(report))
+        if model != 'pointpillars' and 'AP3D_moderate' in entry and 'pointpillars' in models:
+            entry['target'] = detector_target(models, model)
+    update_entry(path, model, 'add the detection errors of', update)
 
 
 def merge_results(path: Path, summary: dict, meta: dict):
